@@ -1,0 +1,49 @@
+# dh_robot_sim: two commands.
+#   make test                      build with colcon and run the tests (ROS 2 Jazzy)
+#   make test ROS_DISTRO=kilted    the same on Kilted
+#   make run [ROBOT=puma560]       the simulator node in the foreground
+# Everything is installed from PyPI into .venv/<distro>; a second run reuses it.
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+ROS_DISTRO ?= jazzy
+ROBOT ?= default
+PYTHON ?= python3.11
+VENV := .venv/$(ROS_DISTRO)
+STAMP := $(VENV)/.installed-$(ROS_DISTRO)
+REQUIREMENTS := requirements/$(ROS_DISTRO).txt requirements/common.txt
+SOURCES := $(shell find dh_robot_sim config launch resource -type f -not -name '*.pyc') \
+	setup.py setup.cfg package.xml README.md
+ENV := source $(VENV)/bin/activate && source install/setup.bash
+PYTEST_ARGS ?=
+
+.PHONY: test run build venv bench clean lint
+
+venv: $(STAMP)
+
+$(STAMP): $(REQUIREMENTS)
+	@test -f $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(VENV)/bin/python -m pip install --quiet -r requirements/$(ROS_DISTRO).txt
+	touch $@
+
+install/.built-$(ROS_DISTRO): $(STAMP) $(SOURCES)
+	rm -f install/.built-*
+	source $(VENV)/bin/activate && colcon build --packages-select dh_robot_sim \
+		--event-handlers console_cohesion- summary-
+	touch $@
+
+build: install/.built-$(ROS_DISTRO)
+
+test: build
+	$(ENV) && python -P -m pytest test/ -p no:cacheprovider $(PYTEST_ARGS)
+
+run: build
+	$(ENV) && exec install/dh_robot_sim/lib/dh_robot_sim/dh_sim_node \
+		--ros-args -p preset:=$(ROBOT)
+
+bench: build
+	$(ENV) && for script in bench/*.py; do python "$$script" || exit 1; done
+
+clean:
+	rm -rf build install log .venv

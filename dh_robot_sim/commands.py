@@ -1,0 +1,101 @@
+# Copyright 2026 dh_robot_sim contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What a joint command means for a robot: the rules of the joint_commands topic.
+
+Pure Python and numpy: the node hands in the message's names and positions and gets
+back the new configuration, or a refusal with its reason.
+"""
+
+import math
+
+import numpy as np
+
+
+class CommandRefused(ValueError):
+    """A command that moves nothing; the message says why."""
+
+
+class Outcome:
+    """An accepted command: the new configuration and what was adjusted on the way."""
+
+    __slots__ = ('q', 'unknown_names', 'clamped')
+
+    def __init__(self, q, unknown_names, clamped):
+        self.q = q
+        self.unknown_names = unknown_names
+        self.clamped = clamped
+
+    def clamp_report(self, robot):
+        """Return "<joint> by <excess> <unit> above/below the ... limit" per clamped joint, joined."""
+        parts = []
+        for index, excess in self.clamped:
+            unit = 'rad' if robot.is_revolute[index] else 'm'
+            side = 'above the upper limit' if excess > 0 else 'below the lower limit'
+            parts.append(f'{robot.joint_names[index]} by {abs(excess):.6g} {unit} {side}')
+        return ', '.join(parts)
+
+
+def interpret_command(robot, current, names, positions):
+    """
+    Return the Outcome of a joint command, or raise CommandRefused.
+
+    ``current`` is the configuration now (rad / m). With ``names``, the named joints
+    move and the rest hold; unknown names are skipped (and reported). Without names,
+    ``positions`` are in joint order, exactly robot.dof of them. Values outside the
+    limits are clamped (and reported). Refused whole: no positions, a NaN or inf,
+    names and positions of different counts, a repeated name, a wrong count without
+    names, or no known name at all.
+    """
+    count = len(positions)
+    if count == 0 and len(names) == 0:
+        raise CommandRefused('empty command: no names and no positions')
+    values = [float(v) for v in positions]
+    for i, value in enumerate(values):
+        if not math.isfinite(value):
+            where = f"'{names[i]}'" if i < len(names) else f'position {i}'
+            raise CommandRefused(f'{where} is {value}: commands must be finite')
+    target = np.array(current, dtype=float)
+    unknown = []
+    if len(names) == 0:
+        if count != robot.dof:
+            raise CommandRefused(f'{count} positions without names, expected {robot.dof} '
+                                 f"(one per joint: {', '.join(robot.joint_names)})")
+        target[:] = values
+    else:
+        if len(names) != count:
+            raise CommandRefused(f'{len(names)} names but {count} positions')
+        if len(set(names)) != len(names):
+            repeated = sorted({n for n in names if names.count(n) > 1})
+            raise CommandRefused(f"joint named more than once: {', '.join(repeated)}")
+        index_of = robot.joint_index
+        known = 0
+        for name, value in zip(names, values):
+            index = index_of.get(name)
+            if index is None:
+                unknown.append(name)
+            else:
+                target[index] = value
+                known += 1
+        if known == 0:
+            raise CommandRefused(f"no known joint among {', '.join(map(repr, unknown))}; "
+                                 f"this robot has {', '.join(robot.joint_names)}")
+    clamped_q = np.clip(target, robot.lower, robot.upper)
+    clamped = [(int(i), float(target[i] - clamped_q[i]))
+               for i in np.flatnonzero(clamped_q != target)]
+    return Outcome(clamped_q, unknown, clamped)
+
+
+__all__ = ['CommandRefused', 'interpret_command', 'Outcome']

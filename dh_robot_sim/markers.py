@@ -1,0 +1,247 @@
+# Copyright 2026 dh_robot_sim contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The seed's drawing of a robot as plain data: one MarkerSpec per RViz marker.
+
+Cylinders for revolute joints, prisms (with their rail) for prismatic joints, thick
+lines between frame origins, a green cone under frame 0, a gripper at the end effector,
+the red end-effector point projected onto the ground and two back walls, the room
+itself, optional frame axes and the n/o/a/P readout. All coordinates are in the world
+frame (the node's frame_id), in meters. Never imports rclpy.
+"""
+
+import math
+
+import numpy as np
+
+from .kinematics import rot_z
+
+GREEN = (0.1, 0.65, 0.2, 1.0)
+RED = (0.9, 0.05, 0.05, 1.0)
+DARK_RED = (0.55, 0.0, 0.0, 0.9)
+REVOLUTE_BLUE = (0.2, 0.4, 0.85, 1.0)
+PRISMATIC_ORANGE = (1.0, 0.55, 0.1, 1.0)
+RAIL_GREY = (0.35, 0.35, 0.35, 0.8)
+LINK_GREY = (0.6, 0.6, 0.62, 1.0)
+GRIPPER_GREY = (0.25, 0.25, 0.28, 1.0)
+ROOM_GREY = (0.55, 0.55, 0.55, 0.5)
+TEXT_WHITE = (1.0, 1.0, 1.0, 1.0)
+AXIS_COLOURS = ((1.0, 0.0, 0.0, 1.0), (0.0, 0.8, 0.0, 1.0), (0.0, 0.0, 1.0, 1.0))
+CONE_SEGMENTS = 24
+IDENTITY = np.eye(4)
+
+
+class MarkerSpec:
+    """
+    One marker as plain data.
+
+    kind: an RViz marker type name ('CYLINDER', 'CUBE', 'SPHERE', 'LINE_LIST',
+    'TRIANGLE_LIST', 'TEXT_VIEW_FACING'); pose: 4x4 world <- marker; scale: (x, y, z) in
+    m; color: (r, g, b, a); points: K x 3 in the marker frame, or None; text: str or None.
+    """
+
+    __slots__ = ('ns', 'id', 'kind', 'pose', 'scale', 'color', 'points', 'text')
+
+    def __init__(self, ns, marker_id, kind, pose, scale, color, points=None, text=None):
+        self.ns = ns
+        self.id = marker_id
+        self.kind = kind
+        self.pose = pose
+        self.scale = tuple(float(v) for v in scale)
+        self.color = color
+        self.points = points
+        self.text = text
+
+    def __repr__(self):
+        """Return ns/id and kind."""
+        return f'MarkerSpec({self.ns}/{self.id} {self.kind})'
+
+
+def readout_text(transform):
+    """Return the seed's n, o, a, P panel of a 4x4 pose, 3 decimals, one vector a line."""
+    return '\n'.join(
+        f'{name}: {transform[0, k]: .3f} {transform[1, k]: .3f} {transform[2, k]: .3f}'
+        for k, name in enumerate(('n', 'o', 'a', 'P')))
+
+
+def _translated(transform, offset):
+    """Return ``transform`` moved by ``offset`` (3,) expressed in its own frame."""
+    moved = transform.copy()
+    moved[:3, 3] = transform[:3, :3] @ offset + transform[:3, 3]
+    return moved
+
+
+def _at(position):
+    """Return the 4x4 pure translation to ``position``."""
+    transform = np.eye(4)
+    transform[:3, 3] = position
+    return transform
+
+
+def cone_triangles(radius, height, segments=CONE_SEGMENTS):
+    """
+    Return a closed cone as a TRIANGLE_LIST: (6 * segments) x 3 points, outward winding.
+
+    Apex at the origin, base disc at z = -height; every triangle's vertices run
+    counter-clockwise seen from outside, so its right-hand normal points out.
+    """
+    angles = np.linspace(0.0, 2.0 * math.pi, segments + 1)
+    rim = np.column_stack([radius * np.cos(angles), radius * np.sin(angles),
+                           np.full(segments + 1, -height)])
+    apex = np.zeros(3)
+    centre = np.array([0.0, 0.0, -height])
+    triangles = []
+    for k in range(segments):
+        triangles += [rim[k], rim[k + 1], apex]
+        triangles += [centre, rim[k + 1], rim[k]]
+    return np.array(triangles)
+
+
+class RobotScene:
+    """
+    The marker set of one robot: sizes and room fixed at construction, poses per q.
+
+    ``markers(q)`` always returns the same markers (ns, id, kind) in the same order for a
+    given robot and options; only poses, points and text change with q.
+    """
+
+    def __init__(self, robot, show_frames=False, show_readout=True):
+        self.robot = robot
+        self.show_frames = show_frames
+        self.show_readout = show_readout
+        size = max(robot.reach, 0.2)
+        self.size = size
+        self.joint_radius = 0.04 * size
+        self.joint_length = 0.12 * size
+        self.link_width = 0.025 * size
+        self.cone_height = 0.15 * size
+        self.cone = cone_triangles(0.12 * size, self.cone_height)
+        self.gripper = 0.08 * size
+        origin = robot.base[:3, 3]
+        half = 1.1 * size
+        self.ground_z = origin[2] - self.cone_height
+        self.room_min = np.array([origin[0] - half, origin[1] - half, self.ground_z])
+        self.room_max = np.array([origin[0] + half, origin[1] + half, origin[2] + half])
+        self.room_lines = self._room_lines()
+
+    # ------------------------------------------------------------------ fixed geometry
+    def _room_lines(self):
+        """Return the ground grid and the two back walls (x = min, y = max) as line pairs."""
+        (x0, y0, z0), (x1, y1, z1) = self.room_min, self.room_max
+        steps = np.linspace(0.0, 1.0, 11)
+        lines = []
+        for t in steps:
+            x, y, z = x0 + t * (x1 - x0), y0 + t * (y1 - y0), z0 + t * (z1 - z0)
+            lines += [(x, y0, z0), (x, y1, z0), (x0, y, z0), (x1, y, z0)]  # ground grid
+            lines += [(x0, y, z0), (x0, y, z1), (x0, y0, z), (x0, y1, z)]  # wall x = x0
+            lines += [(x, y1, z0), (x, y1, z1), (x0, y1, z), (x1, y1, z)]  # wall y = y1
+        return np.array(lines)
+
+    def projections(self, point):
+        """Return the projections of ``point`` onto the ground, wall x = min and wall y = max."""
+        ground = np.array([point[0], point[1], self.ground_z])
+        back = np.array([self.room_min[0], point[1], point[2]])
+        side = np.array([point[0], self.room_max[1], point[2]])
+        return ground, back, side
+
+    # ------------------------------------------------------------------ per configuration
+    def joint_axes(self, frames, q):
+        """
+        Return, per joint, the 4x4 frame whose z is the joint's axis and whose origin is on it.
+
+        Standard D-H: joint i moves about z_{i-1} at origin i-1; modified: about z_i at
+        origin i. For a prismatic joint the origin is the carriage (the moving end).
+        """
+        robot = self.robot
+        axes = []
+        for i in range(robot.dof):
+            if robot.convention == 'standard':
+                axis = frames[i].copy()
+                if not robot.is_revolute[i]:
+                    axis = _translated(axis @ rot_z(robot.theta[i]), np.array([0, 0, q[i]]))
+            else:
+                axis = frames[i + 1]
+            axes.append(axis)
+        return axes
+
+    def markers(self, q):
+        """Return the list of MarkerSpec of the robot at configuration ``q`` (rad / m)."""
+        robot = self.robot
+        frames = robot.frames(q)
+        tool = frames[-1] @ robot.tool
+        specs = []
+        axes = self.joint_axes(frames, q)
+        for i, axis in enumerate(axes):
+            if robot.is_revolute[i]:
+                specs.append(MarkerSpec('joints', i, 'CYLINDER', axis,
+                                        (2 * self.joint_radius, 2 * self.joint_radius,
+                                         self.joint_length), REVOLUTE_BLUE))
+            else:
+                cube = 1.6 * self.joint_radius
+                specs.append(MarkerSpec('joints', i, 'CUBE', axis, (cube, cube, cube),
+                                        PRISMATIC_ORANGE))
+                rail_frame = _translated(axis, np.array([0.0, 0.0, -q[i]]))
+                rail = np.array([[0.0, 0.0, robot.lower[i]], [0.0, 0.0, robot.upper[i]]])
+                specs.append(MarkerSpec('joints', robot.dof + i, 'LINE_LIST', rail_frame,
+                                        (0.3 * self.link_width, 0.0, 0.0), RAIL_GREY, rail))
+        origins = frames[:, :3, 3]
+        link_points = np.repeat(origins, 2, axis=0)[1:-1]
+        if robot.dof > 0 and not np.array_equal(tool, frames[-1]):
+            link_points = np.vstack([link_points, origins[-1], tool[:3, 3]])
+        specs.append(MarkerSpec('links', 0, 'LINE_LIST', IDENTITY,
+                                (self.link_width, 0.0, 0.0), LINK_GREY, link_points))
+        specs.append(MarkerSpec('base', 0, 'TRIANGLE_LIST', robot.base, (1.0, 1.0, 1.0),
+                                GREEN, self.cone))
+        g = self.gripper
+        for k, (offset, scale) in enumerate((
+                ((0.0, 0.0, 0.1 * g), (0.25 * g, 1.0 * g, 0.2 * g)),
+                ((0.0, 0.4 * g, 0.6 * g), (0.2 * g, 0.12 * g, 0.8 * g)),
+                ((0.0, -0.4 * g, 0.6 * g), (0.2 * g, 0.12 * g, 0.8 * g)))):
+            specs.append(MarkerSpec('end_effector', k, 'CUBE',
+                                    _translated(tool, np.array(offset)), scale, GRIPPER_GREY))
+        point = tool[:3, 3]
+        shadows = self.projections(point)
+        specs.append(MarkerSpec('projection', 0, 'SPHERE', _at(point),
+                                (0.06 * self.size,) * 3, RED))
+        for k, shadow in enumerate(shadows):
+            specs.append(MarkerSpec('projection', 1 + k, 'SPHERE', _at(shadow),
+                                    (0.035 * self.size,) * 3, DARK_RED))
+        specs.append(MarkerSpec('projection', 4, 'LINE_LIST', IDENTITY,
+                                (0.004 * self.size, 0.0, 0.0), DARK_RED,
+                                np.array([p for s in shadows for p in (point, s)])))
+        specs.append(MarkerSpec('room', 0, 'LINE_LIST', IDENTITY, (0.003 * self.size, 0.0, 0.0),
+                                ROOM_GREY, self.room_lines))
+        if self.show_frames:
+            length = 0.1 * self.size
+            axis_points = np.array([[0, 0, 0], [length, 0, 0], [0, 0, 0], [0, length, 0],
+                                    [0, 0, 0], [0, 0, length]], dtype=float)
+            for k, frame in enumerate(frames):
+                specs.append(MarkerSpec('frames', k, 'LINE_LIST', frame,
+                                        (0.006 * self.size, 0.0, 0.0), AXIS_COLOURS[0],
+                                        axis_points))
+        if self.show_readout:
+            corner = np.array([self.room_min[0], self.room_max[1], self.room_max[2]])
+            specs.append(MarkerSpec('readout', 0, 'TEXT_VIEW_FACING', _at(corner),
+                                    (0.0, 0.0, 0.045 * self.size), TEXT_WHITE,
+                                    text=readout_text(tool)))
+        return specs
+
+
+def axis_point_colours():
+    """Return the per-point colours of a frame's axes LINE_LIST: x red, y green, z blue."""
+    return [c for c in AXIS_COLOURS for _ in range(2)]
+
+
+__all__ = ['MarkerSpec', 'RobotScene', 'cone_triangles', 'readout_text']

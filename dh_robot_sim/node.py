@@ -1,0 +1,409 @@
+# Copyright 2026 dh_robot_sim contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+dh_sim_node: the D-H simulator in a ROS 2 graph; a thin adapter over the pure core.
+
+Parameters become a Robot, JointState commands become configurations, and the state
+goes out as joint_states, end_effector_pose, end_effector_transform, robot_markers and
+robot_description. All names are relative, so a namespace keeps robots apart.
+"""
+
+import math
+import sys
+import time
+
+from geometry_msgs.msg import Point, PoseStamped
+import numpy as np
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.logging import get_logger
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension, String
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import Marker, MarkerArray
+
+from .commands import CommandRefused, interpret_command
+from .kinematics import matrix_to_quaternion
+from .markers import axis_point_colours, RobotScene
+from .presets import (POSE_PARAMETERS, preset_parameters, robot_from_parameters,
+                      ROBOT_PARAMETERS, to_radians)
+from .urdf import robot_to_urdf
+
+NODE_NAME = 'dh_sim_node'
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+WARN_PERIOD = 1.0
+MARKER_REFRESH_PERIOD = 1.0
+
+_STRING_ARRAYS = ('joint_names', 'joint_types')
+_NUMBER_ARRAYS = ('theta', 'd', 'a', 'alpha', 'joint_min', 'joint_max') + POSE_PARAMETERS
+_DESCRIPTIONS = {
+    'preset': 'preset name or preset/params YAML path; setting it fills the table parameters',
+    'joint_names': 'joint names, one per D-H row (default joint1..jointN)',
+    'joint_types': "per D-H row: 'revolute' (variable theta) or 'prismatic' (variable d)",
+    'theta': 'D-H theta per row (rad); the home value of revolute joints',
+    'd': 'D-H d per row (m); the home value of prismatic joints',
+    'a': 'D-H a per row (m)',
+    'alpha': 'D-H alpha per row (rad)',
+    'joint_min': 'lower limit of each joint variable (rad or m)',
+    'joint_max': 'upper limit of each joint variable (rad or m)',
+    'convention': "'standard' (Rz Tz Tx Rx) or 'modified' (Craig: Rx Tx Rz Tz)",
+    'base_xyz': 'position of D-H frame 0 in frame_id (m)',
+    'base_rpy': 'orientation of D-H frame 0 in frame_id, roll pitch yaw (rad)',
+    'tool_xyz': 'tool position in the last D-H frame (m)',
+    'tool_rpy': 'tool orientation in the last D-H frame, roll pitch yaw (rad)',
+    'frame_id': 'frame of the published pose and markers',
+    'publish_rate': 'periodic republish of joint_states and the pose (Hz)',
+    'marker_rate': 'upper bound on robot_markers publishing (Hz)',
+    'show_frames': 'draw x/y/z axes of every D-H frame in robot_markers',
+    'show_readout': 'draw the n, o, a, P readout in robot_markers',
+}
+_MARKER_TYPES = {name: getattr(Marker, name) for name in (
+    'CYLINDER', 'CUBE', 'SPHERE', 'LINE_LIST', 'TRIANGLE_LIST', 'TEXT_VIEW_FACING')}
+
+
+class StartupError(Exception):
+    """The node cannot start with these parameters; the message says why, in one line."""
+
+
+def _descriptor(name, **kwargs):
+    """Return the ParameterDescriptor of parameter ``name`` with its description."""
+    return ParameterDescriptor(name=name, description=_DESCRIPTIONS[name], **kwargs)
+
+
+def _parameter_error(name, value):
+    """Return why ``value`` cannot be parameter ``name``, or None when it can."""
+    if name in _STRING_ARRAYS:
+        if isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value):
+            return None
+        return f'{name} must be a list of strings'
+    if name in _NUMBER_ARRAYS:
+        if hasattr(value, '__len__') and not isinstance(value, str) and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            return None
+        return f'{name} must be a list of numbers'
+    if name in ('publish_rate', 'marker_rate'):
+        if isinstance(value, (int, float)) and not isinstance(value, bool) \
+                and math.isfinite(value) and value > 0:
+            return None
+        return f'{name} must be a positive number of Hz'
+    return None
+
+
+def _as_numbers(value):
+    """Return a parameter value (int or float list) as a list of floats."""
+    return [float(v) for v in value]
+
+
+class DhSimNode(Node):
+    """The simulator node. Raises StartupError when the start-up table is not a robot."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        try:
+            self._declare_parameters()
+            robot = self._robot_from_parameters()
+        except ValueError as error:
+            self.destroy_node()
+            raise StartupError(str(error))
+        except Exception as error:  # noqa: B902 - rclpy's parameter exceptions vary by distro
+            self.destroy_node()
+            raise StartupError(f'{type(error).__name__}: {error}'.splitlines()[0])
+        self._rng = np.random.default_rng()
+        self._pending_preset = None
+        self._preset_timer = None
+        self._frame_id = self.get_parameter('frame_id').value
+
+        self._state_pub = self.create_publisher(JointState, 'joint_states', 10)
+        self._pose_pub = self.create_publisher(PoseStamped, 'end_effector_pose', 10)
+        self._transform_pub = self.create_publisher(Float64MultiArray,
+                                                    'end_effector_transform', 10)
+        self._marker_pub = self.create_publisher(MarkerArray, 'robot_markers', LATCHED)
+        self._description_pub = self.create_publisher(String, 'robot_description', LATCHED)
+        self._command_sub = self.create_subscription(JointState, 'joint_commands',
+                                                     self._on_command, 10)
+        self._services = [self.create_service(Trigger, f'~/{name}', callback) for name, callback
+                          in (('home', self._on_home), ('random', self._on_random),
+                              ('set', self._on_set))]
+        self.add_on_set_parameters_callback(self._on_parameters)
+
+        self._install(robot)
+        self._state_timer = self.create_timer(
+            1.0 / self.get_parameter('publish_rate').value, self._publish_state)
+        self._marker_timer = self.create_timer(
+            1.0 / self.get_parameter('marker_rate').value, self._on_marker_timer)
+        self.get_logger().info(
+            f'{robot!r}: {", ".join(robot.joint_names)}; commands on '
+            f'{self._command_sub.topic_name}')
+
+    # ------------------------------------------------------------------ parameters
+    def _declare_parameters(self):
+        """Declare every parameter; fill the table from ``preset`` unless it was given."""
+        dynamic = {'dynamic_typing': True}
+        self.declare_parameter('preset', 'default', _descriptor('preset'))
+        for name in _STRING_ARRAYS + ('theta', 'd', 'a', 'alpha', 'joint_min', 'joint_max'):
+            self.declare_parameter(name, [], _descriptor(name, **dynamic))
+        self.declare_parameter('convention', 'standard', _descriptor('convention'))
+        for name in POSE_PARAMETERS:
+            self.declare_parameter(name, [0.0, 0.0, 0.0], _descriptor(name, **dynamic))
+        self.declare_parameter('frame_id', 'world', _descriptor('frame_id', read_only=True))
+        self.declare_parameter('publish_rate', 10.0, _descriptor('publish_rate',
+                                                                 read_only=True, **dynamic))
+        self.declare_parameter('marker_rate', 30.0, _descriptor('marker_rate',
+                                                                read_only=True, **dynamic))
+        self.declare_parameter('show_frames', False, _descriptor('show_frames'))
+        self.declare_parameter('show_readout', True, _descriptor('show_readout'))
+        for name in ROBOT_PARAMETERS + ('publish_rate', 'marker_rate'):
+            problem = _parameter_error(name, self.get_parameter(name).value)
+            if problem:
+                raise ValueError(problem)
+        if len(self.get_parameter('joint_types').value) == 0:
+            self._fill_table(self.get_parameter('preset').value)
+        else:
+            self._normalise_numbers()
+
+    def _fill_table(self, preset):
+        """Set the table, convention, base and tool parameters to the preset's values."""
+        values = to_radians(preset_parameters(preset))
+        updates = [Parameter(name, value=values.get(name, [] if name in _STRING_ARRAYS
+                                                   else [0.0, 0.0, 0.0]))
+                   for name in ROBOT_PARAMETERS if name != 'convention']
+        updates.append(Parameter('convention', value=values.get('convention', 'standard')))
+        self.set_parameters(updates)
+
+    def _normalise_numbers(self):
+        """Rewrite integer-list parameters as float lists, so param get shows doubles."""
+        updates = [Parameter(name, value=_as_numbers(self.get_parameter(name).value))
+                   for name in _NUMBER_ARRAYS
+                   if any(isinstance(v, int) for v in self.get_parameter(name).value)]
+        if updates:
+            self.set_parameters(updates)
+
+    def _robot_parameters(self):
+        """Return the robot parameters as a plain mapping."""
+        return {name: self.get_parameter(name).value for name in ROBOT_PARAMETERS}
+
+    def _robot_from_parameters(self):
+        """Return the Robot the current parameters describe; ValueError if they do not."""
+        return robot_from_parameters(self._robot_parameters())
+
+    def _on_parameters(self, parameters):
+        """Refuse values of the wrong kind; a new preset is loaded into the table after."""
+        for parameter in parameters:
+            problem = _parameter_error(parameter.name, parameter.value)
+            if problem:
+                return SetParametersResult(successful=False, reason=problem)
+            if parameter.name == 'preset':
+                try:
+                    to_radians(preset_parameters(parameter.value))
+                except ValueError as error:
+                    return SetParametersResult(successful=False, reason=str(error))
+                self._schedule_preset(parameter.value)
+        return SetParametersResult(successful=True)
+
+    def _schedule_preset(self, preset):
+        """Fill the table from ``preset`` once this parameter callback has returned."""
+        self._pending_preset = preset
+        if self._preset_timer is None:
+            self._preset_timer = self.create_timer(0.0, self._apply_pending_preset)
+
+    def _apply_pending_preset(self):
+        """Fill the table from the preset set last, if one is waiting."""
+        if self._preset_timer is not None:
+            self.destroy_timer(self._preset_timer)
+            self._preset_timer = None
+        preset, self._pending_preset = self._pending_preset, None
+        if preset is not None:
+            self._fill_table(preset)
+
+    # ------------------------------------------------------------------ robot and state
+    def _install(self, robot):
+        """Make ``robot`` the simulated robot, at home, and publish it whole."""
+        self.robot = robot
+        self.q = robot.home.copy()
+        self._scene = RobotScene(robot, show_frames=self.get_parameter('show_frames').value,
+                                 show_readout=self.get_parameter('show_readout').value)
+        self._marker_messages = None
+        self._markers_dirty = True
+        self._last_marker_time = -math.inf
+        self._description_pub.publish(String(data=robot_to_urdf(robot,
+                                                                 root_link=self._frame_id)))
+        self._publish_markers(rebuild=True)
+        self._publish_state()
+
+    def _publish_state(self):
+        """Publish joint_states, end_effector_pose and end_effector_transform for self.q."""
+        stamp = self.get_clock().now().to_msg()
+        state = JointState()
+        state.header.stamp = stamp
+        state.name = list(self.robot.joint_names)
+        state.position = self.q.tolist()
+        self._state_pub.publish(state)
+        transform = self.robot.fk(self.q)
+        pose = PoseStamped()
+        pose.header.stamp = stamp
+        pose.header.frame_id = self._frame_id
+        position, orientation = pose.pose.position, pose.pose.orientation
+        position.x, position.y, position.z = transform[:3, 3].tolist()
+        orientation.x, orientation.y, orientation.z, orientation.w = \
+            matrix_to_quaternion(transform[:3, :3]).tolist()
+        self._pose_pub.publish(pose)
+        matrix = Float64MultiArray()
+        matrix.layout.dim = [MultiArrayDimension(label='rows', size=4, stride=16),
+                             MultiArrayDimension(label='cols', size=4, stride=4)]
+        matrix.data = transform.ravel().tolist()
+        self._transform_pub.publish(matrix)
+        self._markers_dirty = True
+
+    def _move_to(self, q):
+        """Take configuration ``q`` (inside the limits) and publish the new state."""
+        self.q = q
+        self._publish_state()
+
+    def _on_command(self, message):
+        """Apply a joint_commands JointState, or refuse it whole with a warning."""
+        try:
+            outcome = interpret_command(self.robot, self.q, message.name, message.position)
+        except CommandRefused as refusal:
+            self.get_logger().warning(f'joint_commands refused: {refusal}',
+                                      throttle_duration_sec=WARN_PERIOD)
+            return
+        if outcome.unknown_names:
+            self.get_logger().warning(
+                f"joint_commands: skipped unknown joint(s) {', '.join(outcome.unknown_names)}",
+                throttle_duration_sec=WARN_PERIOD)
+        if outcome.clamped:
+            self.get_logger().warning(
+                f'joint_commands clamped to the limits: {outcome.clamp_report(self.robot)}',
+                throttle_duration_sec=WARN_PERIOD)
+        self._move_to(outcome.q)
+
+    # ------------------------------------------------------------------ markers
+    def _on_marker_timer(self):
+        """Publish markers when the state changed, and at least once a second."""
+        if self._markers_dirty or time.monotonic() - self._last_marker_time \
+                >= MARKER_REFRESH_PERIOD:
+            self._publish_markers(rebuild=False)
+
+    def _publish_markers(self, rebuild):
+        """Publish robot_markers; on ``rebuild`` a DELETEALL first and new messages."""
+        specs = self._scene.markers(self.q)
+        if rebuild or self._marker_messages is None:
+            self._marker_messages = [self._marker_message(spec) for spec in specs]
+            delete_all = Marker(action=Marker.DELETEALL)
+            delete_all.header.frame_id = self._frame_id
+            markers = [delete_all] + self._marker_messages
+        else:
+            for message, spec in zip(self._marker_messages, specs):
+                self._update_marker(message, spec)
+            markers = self._marker_messages
+        stamp = self.get_clock().now().to_msg()
+        for marker in markers:
+            marker.header.stamp = stamp
+        self._marker_pub.publish(MarkerArray(markers=markers))
+        self._markers_dirty = False
+        self._last_marker_time = time.monotonic()
+
+    def _marker_message(self, spec):
+        """Return a new Marker message for a MarkerSpec."""
+        marker = Marker()
+        marker.header.frame_id = self._frame_id
+        marker.ns = spec.ns
+        marker.id = spec.id
+        marker.type = _MARKER_TYPES[spec.kind]
+        marker.action = Marker.ADD
+        marker.scale.x, marker.scale.y, marker.scale.z = spec.scale
+        marker.color = ColorRGBA(r=spec.color[0], g=spec.color[1], b=spec.color[2],
+                                 a=spec.color[3])
+        if spec.ns == 'frames':
+            marker.colors = [ColorRGBA(r=c[0], g=c[1], b=c[2], a=c[3])
+                             for c in axis_point_colours()]
+        self._update_marker(marker, spec)
+        return marker
+
+    @staticmethod
+    def _update_marker(marker, spec):
+        """Copy the pose, points and text of ``spec`` into ``marker``."""
+        pose = marker.pose
+        pose.position.x, pose.position.y, pose.position.z = spec.pose[:3, 3].tolist()
+        pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = \
+            matrix_to_quaternion(spec.pose[:3, :3]).tolist()
+        if spec.points is not None:
+            marker.points = [Point(x=x, y=y, z=z) for x, y, z in spec.points.tolist()]
+        if spec.text is not None:
+            marker.text = spec.text
+
+    # ------------------------------------------------------------------ services
+    def _on_home(self, request, response):
+        """~/home: move to the home configuration."""
+        self._move_to(self.robot.home.copy())
+        response.success = True
+        response.message = f'home: {self._describe(self.q)}'
+        return response
+
+    def _on_random(self, request, response):
+        """~/random: move to a configuration drawn uniformly inside the limits."""
+        self._move_to(self.robot.random(self._rng))
+        response.success = True
+        response.message = f'random: {self._describe(self.q)}'
+        return response
+
+    def _on_set(self, request, response):
+        """~/set, the seed's Set button: build the robot from the parameters and go home."""
+        if self._pending_preset is not None:
+            self._apply_pending_preset()
+        try:
+            robot = self._robot_from_parameters()
+        except ValueError as error:
+            response.success = False
+            response.message = f'set refused, the running robot is unchanged: {error}'
+            self.get_logger().warning(response.message)
+            return response
+        self._install(robot)
+        response.success = True
+        response.message = f'set: {robot!r}, home {self._describe(self.q)}'
+        self.get_logger().info(response.message)
+        return response
+
+    def _describe(self, q):
+        """Return ``name=value`` pairs of a configuration (rad / m), 6 significant digits."""
+        return ', '.join(f'{name}={value:.6g}' for name, value in zip(self.robot.joint_names, q))
+
+
+def main(args=None):
+    """Run dh_sim_node until Ctrl-C or SIGTERM; return 0, or 1 for a bad start-up robot."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = DhSimNode()
+        rclpy.spin(node)
+    except StartupError as error:
+        get_logger(NODE_NAME).error(str(error))
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

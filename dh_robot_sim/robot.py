@@ -1,0 +1,439 @@
+# Copyright 2026 dh_robot_sim contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The robot model: a validated D-H table and its forward kinematics.
+
+Every joint has a type (revolute or prismatic), the four D-H parameters theta, d, a,
+alpha, and limits on its joint variable: theta for a revolute joint (rad), d for a
+prismatic one (m). The table's values are the Home configuration. Never imports rclpy.
+"""
+
+import math
+from math import cos, sin
+
+import numpy as np
+
+from .kinematics import CONVENTIONS, is_rigid_transform, MODIFIED, STANDARD
+
+REVOLUTE = 'revolute'
+PRISMATIC = 'prismatic'
+JOINT_TYPES = (REVOLUTE, PRISMATIC)
+TABLE_FIELDS = ('theta', 'd', 'a', 'alpha', 'joint_min', 'joint_max')
+
+
+def _joint_label(index, names):
+    """Return how a message names joint ``index`` (0-based): its number and its name."""
+    if names is not None and index < len(names):
+        return f"joint {index + 1} ('{names[index]}')"
+    return f'joint {index + 1}'
+
+
+def _as_float_array(field, values, names):
+    """Return ``values`` as a 1-D float array, or raise ValueError naming the field and joint."""
+    if isinstance(values, (str, bytes)) or np.ndim(values) != 1:
+        raise ValueError(f'{field}: expected a list of numbers, got {values!r}')
+    out = np.empty(len(values))
+    for i, value in enumerate(values):
+        try:
+            if isinstance(value, (bool, str, bytes)):
+                raise TypeError
+            out[i] = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f'{_joint_label(i, names)}: {field} is not a number: {value!r}')
+        if not math.isfinite(out[i]):
+            raise ValueError(f'{_joint_label(i, names)}: {field} is {out[i]}, must be finite')
+    return out
+
+
+def _as_transform(field, transform):
+    """Return ``transform`` (None for identity) as a 4x4 rigid transform, or raise ValueError."""
+    if transform is None:
+        return np.eye(4)
+    try:
+        t = np.array(transform, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f'{field}: expected a 4x4 homogeneous transform')
+    if t.shape != (4, 4):
+        raise ValueError(f'{field}: expected a 4x4 homogeneous transform, got shape {t.shape}')
+    if not np.all(np.isfinite(t)):
+        raise ValueError(f'{field}: contains NaN or inf')
+    if not is_rigid_transform(t):
+        raise ValueError(f'{field}: not a rigid transform (rotation not orthonormal with det +1,'
+                         ' or last row not 0 0 0 1)')
+    return t
+
+
+class Robot:
+    """
+    A serial robot described by a D-H table.
+
+    Construct with one entry per joint in each list; ``joint_names`` default to
+    joint1..jointN; ``base`` (world <- frame 0) and ``tool`` (frame n <- tool) are 4x4
+    transforms, identity when None. Raises ValueError, naming the joint and the field,
+    for a table that cannot describe a robot.
+    """
+
+    def __init__(self, joint_types, theta, d, a, alpha, joint_min, joint_max,
+                 joint_names=None, convention=STANDARD, base=None, tool=None):
+        if convention not in CONVENTIONS:
+            raise ValueError(f"convention: unknown D-H convention {convention!r}, "
+                             f"expected one of {', '.join(CONVENTIONS)}")
+        if isinstance(joint_types, (str, bytes)) or joint_types is None:
+            raise ValueError(f'joint_types: expected a list of joint types, got {joint_types!r}')
+        joint_types = list(joint_types)
+        dof = len(joint_types)
+        if dof == 0:
+            raise ValueError('joint_types: the robot has no joints; give at least one')
+        if joint_names is None or len(joint_names) == 0:
+            joint_names = [f'joint{i + 1}' for i in range(dof)]
+        else:
+            joint_names = list(joint_names)
+        if len(joint_names) != dof:
+            raise ValueError(f'joint_names: {len(joint_names)} names for {dof} joints '
+                             '(one per joint_types entry)')
+        seen = set()
+        for i, name in enumerate(joint_names):
+            if not isinstance(name, str) or not name.strip():
+                raise ValueError(f'joint {i + 1}: joint_names entry {name!r} '
+                                 'is not a non-empty string')
+            if name in seen:
+                raise ValueError(f"{_joint_label(i, joint_names)}: joint_names has '{name}' twice")
+            seen.add(name)
+        for i, joint_type in enumerate(joint_types):
+            if joint_type not in JOINT_TYPES:
+                raise ValueError(f'{_joint_label(i, joint_names)}: joint_types entry '
+                                 f"{joint_type!r} is unknown, expected 'revolute' or 'prismatic'")
+        columns = {}
+        for field, values in zip(TABLE_FIELDS, (theta, d, a, alpha, joint_min, joint_max)):
+            if values is None or isinstance(values, (str, bytes)) or np.ndim(values) != 1:
+                raise ValueError(f'{field}: expected a list of {dof} numbers, got {values!r}')
+            if len(values) != dof:
+                raise ValueError(f'{field}: {len(values)} values for {dof} joints '
+                                 '(one per joint_types entry)')
+            columns[field] = _as_float_array(field, values, joint_names)
+
+        revolute = np.array([t == REVOLUTE for t in joint_types])
+        home = np.where(revolute, columns['theta'], columns['d'])
+        for i in range(dof):
+            label = _joint_label(i, joint_names)
+            low, high = columns['joint_min'][i], columns['joint_max'][i]
+            variable = 'theta' if revolute[i] else 'd'
+            if low > high:
+                raise ValueError(f'{label}: joint_min ({low:g}) is greater than '
+                                 f'joint_max ({high:g})')
+            if not low <= home[i] <= high:
+                raise ValueError(f'{label}: home {variable} ({home[i]:g}) is outside the limits '
+                                 f'[{low:g}, {high:g}]')
+
+        self._joint_types = tuple(joint_types)
+        self._joint_names = tuple(joint_names)
+        self._joint_index = {name: i for i, name in enumerate(joint_names)}
+        self._convention = convention
+        self._theta = columns['theta']
+        self._d = columns['d']
+        self._a = columns['a']
+        self._alpha = columns['alpha']
+        self._lower = columns['joint_min']
+        self._upper = columns['joint_max']
+        self._revolute = revolute
+        self._home = home
+        self._base = _as_transform('base', base)
+        self._tool = _as_transform('tool', tool)
+        self._tool_is_identity = bool(np.array_equal(self._tool, np.eye(4)))
+        for array in (self._theta, self._d, self._a, self._alpha, self._lower, self._upper,
+                      self._revolute, self._home, self._base, self._tool):
+            array.flags.writeable = False
+        self._links = tuple(
+            (bool(revolute[i]), float(self._theta[i]), float(self._d[i]), float(self._a[i]),
+             math.cos(self._alpha[i]), math.sin(self._alpha[i]))
+            for i in range(dof))
+        self._base_rows = tuple(tuple(float(v) for v in row) for row in self._base[:3])
+
+    # ----------------------------------------------------------------------- description
+    @property
+    def dof(self):
+        """Number of joints."""
+        return len(self._joint_types)
+
+    @property
+    def joint_names(self):
+        """Joint names, in joint order (tuple of str)."""
+        return self._joint_names
+
+    @property
+    def joint_index(self):
+        """Mapping of joint name to its 0-based position in joint order."""
+        return self._joint_index
+
+    @property
+    def joint_types(self):
+        """Joint types, 'revolute' or 'prismatic', in joint order (tuple of str)."""
+        return self._joint_types
+
+    @property
+    def convention(self):
+        """The D-H convention of the whole table: 'standard' or 'modified'."""
+        return self._convention
+
+    @property
+    def is_revolute(self):
+        """Boolean array, True where the joint is revolute."""
+        return self._revolute
+
+    @property
+    def theta(self):
+        """D-H theta per joint (rad); the home value for revolute joints."""
+        return self._theta
+
+    @property
+    def d(self):
+        """D-H d per joint (m); the home value for prismatic joints."""
+        return self._d
+
+    @property
+    def a(self):
+        """D-H a per joint (m)."""
+        return self._a
+
+    @property
+    def alpha(self):
+        """D-H alpha per joint (rad)."""
+        return self._alpha
+
+    @property
+    def home(self):
+        """Home configuration: theta of revolute joints (rad), d of prismatic ones (m)."""
+        return self._home
+
+    @property
+    def lower(self):
+        """Lower joint limits (rad or m)."""
+        return self._lower
+
+    @property
+    def upper(self):
+        """Upper joint limits (rad or m)."""
+        return self._upper
+
+    @property
+    def base(self):
+        """4x4 transform world <- frame 0."""
+        return self._base
+
+    @property
+    def tool(self):
+        """4x4 transform frame n <- tool."""
+        return self._tool
+
+    @property
+    def reach(self):
+        """
+        Upper bound on the distance from frame 0 to frame n (m).
+
+        The sum of |a| and |d| over all joints, with a prismatic joint's d replaced by the
+        largest magnitude in its travel.
+        """
+        d_extent = np.where(self._revolute, np.abs(self._d),
+                            np.maximum(np.abs(self._lower), np.abs(self._upper)))
+        return float(np.sum(np.abs(self._a)) + np.sum(d_extent))
+
+    def __eq__(self, other):
+        """Return True when both robots have the identical table, convention, base and tool."""
+        if not isinstance(other, Robot):
+            return NotImplemented
+        return (self._joint_types == other._joint_types
+                and self._joint_names == other._joint_names
+                and self._convention == other._convention
+                and all(np.array_equal(getattr(self, f'_{field}'), getattr(other, f'_{field}'))
+                        for field in ('theta', 'd', 'a', 'alpha', 'lower', 'upper',
+                                      'base', 'tool')))
+
+    __hash__ = None
+
+    def __repr__(self):
+        """Return a one-line summary: dof, joint types and convention."""
+        kinds = ''.join('R' if r else 'P' for r in self._revolute)
+        return f'Robot({self.dof} joints {kinds}, {self._convention} D-H)'
+
+    # ----------------------------------------------------------------------- joint space
+    def _as_configuration(self, q):
+        """Return ``q`` as a float array of shape (dof,), or raise ValueError."""
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.dof,):
+            raise ValueError(f'expected {self.dof} joint values, got shape {q.shape}')
+        return q
+
+    def clamp(self, q):
+        """Return ``q`` (rad / m per joint) clipped into [lower, upper]."""
+        return np.clip(self._as_configuration(q), self._lower, self._upper)
+
+    def random(self, rng=None):
+        """Return a configuration drawn uniformly inside the limits; ``rng`` a numpy Generator."""
+        rng = np.random.default_rng() if rng is None else rng
+        return rng.uniform(self._lower, self._upper)
+
+    def joint_parameters(self, q):
+        """Return (theta, d) arrays of the D-H table with the joint variables ``q`` put in."""
+        q = self._as_configuration(q)
+        return (np.where(self._revolute, q, self._theta),
+                np.where(self._revolute, self._d, q))
+
+    # ----------------------------------------------------------------------- kinematics
+    def _chain(self, q, record):
+        """
+        Compose base * A1 ... An in plain floats; return frame n as a 4x4 ndarray.
+
+        The running transform is held as twelve scalars: its rotation columns x, y, z and
+        its origin p, in the world frame. With ``record`` a list, every frame from 0 to n is
+        appended to it as those twelve numbers (x, y, z, p).
+        """
+        (x0, y0, z0, p0), (x1, y1, z1, p1), (x2, y2, z2, p2) = self._base_rows
+        standard = self._convention == STANDARD
+        if record is not None:
+            record.append((x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2))
+        for (revolute, theta, d, a, ca, sa), value in zip(self._links, q):
+            if revolute:
+                theta = value
+            else:
+                d = value
+            if not standard:
+                y0, y1, y2, z0, z1, z2 = (ca * y0 + sa * z0, ca * y1 + sa * z1, ca * y2 + sa * z2,
+                                          ca * z0 - sa * y0, ca * z1 - sa * y1, ca * z2 - sa * y2)
+                p0 += a * x0
+                p1 += a * x1
+                p2 += a * x2
+            ct, st = cos(theta), sin(theta)
+            x0, x1, x2, y0, y1, y2 = (ct * x0 + st * y0, ct * x1 + st * y1, ct * x2 + st * y2,
+                                      ct * y0 - st * x0, ct * y1 - st * x1, ct * y2 - st * x2)
+            p0 += d * z0
+            p1 += d * z1
+            p2 += d * z2
+            if standard:
+                y0, y1, y2, z0, z1, z2 = (ca * y0 + sa * z0, ca * y1 + sa * z1, ca * y2 + sa * z2,
+                                          ca * z0 - sa * y0, ca * z1 - sa * y1, ca * z2 - sa * y2)
+                p0 += a * x0
+                p1 += a * x1
+                p2 += a * x2
+            if record is not None:
+                record.append((x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2))
+        return np.array(((x0, y0, z0, p0), (x1, y1, z1, p1), (x2, y2, z2, p2),
+                         (0.0, 0.0, 0.0, 1.0)))
+
+    def fk(self, q):
+        """
+        Return the end-effector pose, world <- tool, as a 4x4 ndarray (m).
+
+        T = base * A1(q1) ... An(qn) * tool; ``q`` in rad (revolute) and m (prismatic).
+        """
+        frame_n = self._chain(self._as_configuration(q).tolist(), None)
+        return frame_n if self._tool_is_identity else frame_n @ self._tool
+
+    def frames(self, q):
+        """
+        Return every D-H frame in the world, a (dof+1)x4x4 ndarray.
+
+        Entry 0 is frame 0 (the base transform), entry i is base * A1 ... Ai; the tool is
+        not applied.
+        """
+        record = []
+        self._chain(self._as_configuration(q).tolist(), record)
+        out = np.zeros((self.dof + 1, 4, 4))
+        out[:, :3, :] = np.array(record).reshape(-1, 4, 3).transpose(0, 2, 1)
+        out[:, 3, 3] = 1.0
+        return out
+
+    def fk_batch(self, configurations):
+        """
+        Return the end-effector pose for each row of an N x dof array, as N x 4 x 4 (m).
+
+        Vectorised over N: the Python loop runs over joints, and over blocks of
+        configurations so that the work arrays stay in cache and are reused in place.
+        """
+        qs = np.asarray(configurations, dtype=float)
+        if qs.ndim != 2 or qs.shape[1] != self.dof:
+            raise ValueError(f'expected an N x {self.dof} array of configurations, '
+                             f'got shape {qs.shape}')
+        n = qs.shape[0]
+        out = np.zeros((n, 4, 4))
+        out[:, 3, 3] = 1.0
+        block = max(1, min(n, _BATCH_BLOCK))
+        work = np.empty((7, 3, block))
+        for start in range(0, n, block):
+            stop = min(start + block, n)
+            self._compose_block(np.ascontiguousarray(qs[start:stop].T), out[start:stop],
+                                work[:, :, :stop - start])
+        return out if self._tool_is_identity else out @ self._tool
+
+    def _compose_block(self, qs_t, out, work):
+        """
+        Write base * A1 ... An into ``out`` (B x 4 x 4) for the columns of ``qs_t`` (dof x B).
+
+        ``work`` is scratch of shape (7, 3, B). The running frame is kept as four 3 x B
+        arrays, rotation columns x, y, z and origin p, updated in place.
+        """
+        x, y, z, p, t1, t2 = work[0], work[1], work[2], work[3], work[4], work[5]
+        for k, column in enumerate((x, y, z, p)):
+            column[...] = self._base[:3, k, None]
+        ct, st = work[6, 0], work[6, 1]
+        standard = self._convention == STANDARD
+        for i, (revolute, theta, d, a, ca, sa) in enumerate(self._links):
+            if not standard:
+                _twist_and_offset(x, y, z, p, t1, t2, a, ca, sa)
+            if revolute:
+                np.cos(qs_t[i], out=ct)
+                np.sin(qs_t[i], out=st)
+                _rotate_about_z(x, y, ct, st, t1, t2)
+                if d != 0.0:
+                    np.multiply(z, d, out=t1)
+                    p += t1
+            else:
+                if theta != 0.0:
+                    _rotate_about_z(x, y, cos(theta), sin(theta), t1, t2)
+                np.multiply(z, qs_t[i], out=t1)
+                p += t1
+            if standard:
+                _twist_and_offset(x, y, z, p, t1, t2, a, ca, sa)
+        for k, column in enumerate((x, y, z, p)):
+            out[:, :3, k] = column.T
+
+
+_BATCH_BLOCK = 4096
+
+
+def _rotate_about_z(x, y, c, s, t1, t2):
+    """Apply Rz(theta) in place to rotation columns x, y given c = cos, s = sin of theta."""
+    np.multiply(x, s, out=t1)
+    np.multiply(y, s, out=t2)
+    x *= c
+    x += t2
+    y *= c
+    y -= t1
+
+
+def _twist_and_offset(x, y, z, p, t1, t2, a, ca, sa):
+    """Apply Tx(a) Rx(alpha) in place to the running frame (x, y, z, p); t1, t2 are scratch."""
+    if (ca, sa) != (1.0, 0.0):
+        np.multiply(y, sa, out=t1)
+        np.multiply(z, sa, out=t2)
+        y *= ca
+        y += t2
+        z *= ca
+        z -= t1
+    if a != 0.0:
+        np.multiply(x, a, out=t1)
+        p += t1
+
+
+__all__ = ['JOINT_TYPES', 'MODIFIED', 'PRISMATIC', 'REVOLUTE', 'Robot', 'STANDARD']

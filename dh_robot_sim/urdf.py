@@ -1,0 +1,99 @@
+# Copyright 2026 dh_robot_sim contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+URDF from a D-H table, so robot_state_publisher can give TF for every D-H frame.
+
+Links: ``<root>`` (the world frame), ``link0`` (D-H frame 0), ..., ``link<n>``
+(D-H frame n), ``tool``. Each D-H row becomes one revolute or prismatic joint with
+the row's joint name and limits. A standard row moves before its constant part, so it
+gets one extra link, ``link<i-1>_<joint name>``, between the moving joint and the fixed
+joint Tx(a) Rx(alpha); a modified row moves last and needs none.
+"""
+
+from xml.sax.saxutils import quoteattr
+
+from .kinematics import matrix_to_rpy, rot_x, rot_z, translation
+from .robot import STANDARD
+
+
+def _origin(transform):
+    """Return the URDF <origin> element of a 4x4 transform (xyz in m, rpy in rad)."""
+    xyz = ' '.join(repr(float(v)) for v in transform[:3, 3])
+    rpy = ' '.join(repr(float(v)) for v in matrix_to_rpy(transform[:3, :3]))
+    return f'<origin xyz="{xyz}" rpy="{rpy}"/>'
+
+
+def _link(name, radius=None):
+    """Return a URDF <link>; with ``radius`` (m) a small sphere marks its origin."""
+    if radius is None:
+        return f'  <link name={quoteattr(name)}/>'
+    return (f'  <link name={quoteattr(name)}>\n'
+            f'    <visual><geometry><sphere radius="{radius!r}"/></geometry></visual>\n'
+            '  </link>')
+
+
+def _fixed_joint(name, parent, child, transform):
+    """Return a fixed URDF <joint> from ``parent`` to ``child`` at ``transform``."""
+    return (f'  <joint name={quoteattr(name)} type="fixed">\n'
+            f'    <parent link={quoteattr(parent)}/><child link={quoteattr(child)}/>\n'
+            f'    {_origin(transform)}\n'
+            '  </joint>')
+
+
+def _moving_joint(robot, index, parent, child, transform):
+    """Return the revolute or prismatic URDF <joint> of D-H row ``index`` (0-based)."""
+    kind = robot.joint_types[index]
+    lower, upper = float(robot.lower[index]), float(robot.upper[index])
+    return (f'  <joint name={quoteattr(robot.joint_names[index])} type="{kind}">\n'
+            f'    <parent link={quoteattr(parent)}/><child link={quoteattr(child)}/>\n'
+            f'    {_origin(transform)}\n'
+            '    <axis xyz="0 0 1"/>\n'
+            f'    <limit lower="{lower!r}" upper="{upper!r}" effort="0.0" velocity="0.0"/>\n'
+            '  </joint>')
+
+
+def robot_to_urdf(robot, name='dh_robot', root_link='world'):
+    """
+    Return the URDF (XML text) of ``robot``, rooted at ``root_link``.
+
+    Each URDF joint's origin carries the constant part of its D-H row and its axis is
+    z, so the URDF pose of ``tool`` at joint positions q equals robot.fk(q)
+    (root_link <- tool), in both conventions.
+    """
+    radius = max(robot.reach, 0.1) * 0.02
+    parts = [f'<?xml version="1.0"?>\n<robot name={quoteattr(name)}>',
+             _link(root_link), _link('link0', radius),
+             _fixed_joint('base_joint', root_link, 'link0', robot.base)]
+    for i in range(robot.dof):
+        revolute = bool(robot.is_revolute[i])
+        # The constant part of the row that the URDF joint's origin must carry.
+        along_z = (translation(0.0, 0.0, robot.d[i]) if revolute else rot_z(robot.theta[i]))
+        twist = translation(robot.a[i], 0.0, 0.0) @ rot_x(robot.alpha[i])
+        parent, child = f'link{i}', f'link{i + 1}'
+        if robot.convention == STANDARD:
+            moved = f'link{i}_{robot.joint_names[i]}'
+            parts += [_link(moved), _moving_joint(robot, i, parent, moved, along_z),
+                      _link(child, radius),
+                      _fixed_joint(f'link{i + 1}_fixed', moved, child, twist)]
+        else:
+            parts += [_link(child, radius), _moving_joint(robot, i, parent, child,
+                                                          twist @ along_z)]
+    parts += [_link('tool'),
+              _fixed_joint('tool_joint', f'link{robot.dof}', 'tool', robot.tool),
+              '</robot>\n']
+    return '\n'.join(parts)
+
+
+__all__ = ['robot_to_urdf']

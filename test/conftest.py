@@ -1,0 +1,15 @@
+"""Test-run isolation: a private ROS domain on localhost, before anything imports rclpy."""
+
+import os
+
+os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')
+
+
+def pytest_report_header(config):
+    """Show where dh_robot_sim is imported from and which ROS domain the run uses."""
+    import dh_robot_sim
+    return [f'dh_robot_sim from {os.path.dirname(dh_robot_sim.__file__)}',
+            f"ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} "
+            f"ROS_AUTOMATIC_DISCOVERY_RANGE={os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']}"]

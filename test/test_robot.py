@@ -1,0 +1,231 @@
+"""The robot model and its forward kinematics, against numbers from outside the project."""
+
+from functools import reduce
+
+from dh_robot_sim import load_preset, PRESETS, Robot
+from dh_robot_sim.kinematics import dh_transform, rot_z, translation, xyz_rpy_to_transform
+from hypothesis import given, settings, strategies as st
+from hypothesis.extra import numpy as hnp
+import numpy as np
+import pytest
+
+DEG = np.pi / 180.0
+
+# Corke's Robotics Toolbox for Python 1.x, models.DH.Puma560().fkine(q).A at the seed's two
+# comparison configurations, with the toolbox's 0.67183 m shoulder height taken out of z
+# (the classic MATLAB table the seed used has d1 = 0).
+PUMA_SEED_POSES = [
+    ([-60, 30, -10, -20, 90, -180], [
+        [0.171010071663, -0.974494583771, -0.145312978054, -0.007276496004],
+        [-0.296198132726, -0.19151111078, 0.93572974764, -0.28749673922],
+        [-0.939692620786, -0.116977778441, -0.321393804843, 0.628602282565]]),
+    ([150, -45, 30, 45, 0, 90], [
+        [0.237952960353, 0.945059741539, -0.224143868042, -0.30316402092],
+        [-0.953878786642, 0.27086608475, 0.129409522551, 0.34829464487],
+        [0.183012701892, 0.183012701892, 0.965925826289, 0.10650403706]]),
+]
+
+# The same toolbox: DHRobot of RevoluteMDH links (puma560_modified's table) at
+# q = (10, 20, 30, 40, 50, 60) deg; Stanford() at (10, 20 deg, 0.5 m, 40, 50, 60 deg);
+# Cobra600() at (10, 20 deg, 0.1 m, 40 deg).
+TOOLBOX_POSES = [
+    ('puma560_modified', [10 * DEG, 20 * DEG, 30 * DEG, 40 * DEG, 50 * DEG, 60 * DEG], [
+        [-0.636562136212, 0.022715837625, -0.770890807743, 0.112748409101],
+        [0.77118000595, 0.029595573325, -0.635928848585, -0.132484176557],
+        [0.008369298961, -0.999303804036, -0.036357421173, 0.440790689946]]),
+    ('stanford', [10 * DEG, 20 * DEG, 0.5, 40 * DEG, 50 * DEG, 60 * DEG], [
+        [0.62219079172, 0.116916597547, 0.774085995169, 0.145195283063],
+        [0.424966961152, 0.779980074865, -0.45938454996, 0.161364383885],
+        [-0.657481331011, 0.614785809881, 0.435610729138, 0.881846310393]]),
+    ('scara', [10 * DEG, 20 * DEG, 0.1, 40 * DEG], [
+        [0.984807753012, -0.173648177667, 0.0, 0.55821950577],
+        [-0.173648177667, -0.984807753012, 0.0, 0.193935657742],
+        [0.0, 0.0, -1.0, 0.287]]),
+]
+
+
+def test_puma560_home_matches_corke():
+    puma = load_preset('puma560')
+    transform = puma.fk(puma.home)
+    np.testing.assert_allclose(transform[:3, 3], [0.4521, -0.15005, 0.4318], atol=1e-12)
+    np.testing.assert_allclose(transform[:3, 2], [0.0, 0.0, 1.0], atol=1e-12)
+
+
+@pytest.mark.parametrize('degrees, expected', PUMA_SEED_POSES)
+def test_puma560_seed_configurations_match_toolbox(degrees, expected):
+    transform = load_preset('puma560').fk(np.array(degrees) * DEG)
+    np.testing.assert_allclose(transform[:3], expected, atol=1e-9)
+
+
+@pytest.mark.parametrize('preset, q, expected', TOOLBOX_POSES)
+def test_presets_match_toolbox(preset, q, expected):
+    np.testing.assert_allclose(load_preset(preset).fk(q)[:3], expected, atol=1e-9)
+
+
+def test_toolbox_test_chain():
+    # robotics-toolbox-python's own DHRobot test: prismatic (theta 0), revolute, prismatic
+    # (theta 2), revolute, at q = (1, 2, 3, 4): R = Rz(8), p = (0, 0, 4).
+    robot = Robot(['prismatic', 'revolute', 'prismatic', 'revolute'],
+                  theta=[0, 0, 2, 0], d=[0, 0, 0, 0], a=[0, 0, 0, 0], alpha=[0, 0, 0, 0],
+                  joint_min=[-10] * 4, joint_max=[10] * 4)
+    expected = rot_z(8.0)
+    expected[:3, 3] = (0.0, 0.0, 4.0)
+    np.testing.assert_allclose(robot.fk([1, 2, 3, 4]), expected, atol=1e-12)
+
+
+def test_modified_puma_is_the_standard_puma():
+    standard, modified = load_preset('puma560'), load_preset('puma560_modified')
+    qs = np.array([standard.random(np.random.default_rng(seed)) for seed in range(200)])
+    np.testing.assert_allclose(modified.fk_batch(qs), standard.fk_batch(qs), atol=1e-12)
+
+
+@pytest.mark.parametrize('name', PRESETS)
+def test_fk_is_the_product_of_link_matrices(name):
+    robot = load_preset(name)
+    q = robot.random(np.random.default_rng(7))
+    theta, d = robot.joint_parameters(q)
+    links = [dh_transform(*row, robot.convention) for row in zip(theta, d, robot.a, robot.alpha)]
+    expected = reduce(np.matmul, [robot.base] + links + [robot.tool])
+    np.testing.assert_allclose(robot.fk(q), expected, atol=1e-12)
+
+
+def test_base_and_tool_are_applied():
+    base = xyz_rpy_to_transform([0.5, -0.2, 1.0], [0.1, 0.2, 0.3])
+    tool = translation(0.0, 0.0, 0.1)
+    plain = load_preset('puma560')
+    placed = Robot(plain.joint_types, plain.theta, plain.d, plain.a, plain.alpha,
+                   plain.lower, plain.upper, base=base, tool=tool)
+    q = plain.random(np.random.default_rng(1))
+    np.testing.assert_allclose(placed.fk(q), base @ plain.fk(q) @ tool, atol=1e-12)
+    np.testing.assert_allclose(placed.frames(q)[0], base, atol=1e-15)
+    np.testing.assert_allclose(placed.fk_batch(q[None])[0], placed.fk(q), atol=1e-12)
+
+
+def test_defaults_and_attributes():
+    robot = Robot(['revolute', 'prismatic'], [0.1, 0.0], [0.0, 0.3], [0.2, 0.0], [0.0, 0.0],
+                  [-1.0, 0.0], [1.0, 0.5])
+    assert robot.dof == 2
+    assert robot.joint_names == ('joint1', 'joint2')
+    assert robot.joint_types == ('revolute', 'prismatic')
+    np.testing.assert_array_equal(robot.home, [0.1, 0.3])
+    np.testing.assert_array_equal(robot.lower, [-1.0, 0.0])
+    np.testing.assert_array_equal(robot.upper, [1.0, 0.5])
+    assert robot.frames(robot.home).shape == (3, 4, 4)
+    np.testing.assert_array_equal(robot.clamp([5.0, -1.0]), [1.0, 0.0])
+
+
+def _table(**changes):
+    table = dict(joint_types=['revolute', 'prismatic'], theta=[0.0, 0.0], d=[0.0, 0.2],
+                 a=[0.3, 0.0], alpha=[0.0, 0.0], joint_min=[-1.0, 0.1], joint_max=[1.0, 0.5],
+                 joint_names=['shoulder', 'slide'])
+    table.update(changes)
+    return table
+
+
+@pytest.mark.parametrize('changes, words', [
+    (dict(d=[0.0]), ['d', '1 values for 2 joints']),
+    (dict(joint_names=['a']), ['joint_names', '1 names for 2 joints']),
+    (dict(joint_types=['revolute', 'spherical']), ["joint 2 ('slide')", 'spherical']),
+    (dict(joint_min=[2.0, 0.1]), ["joint 1 ('shoulder')", 'joint_min', 'joint_max']),
+    (dict(theta=[1.5, 0.0]), ["joint 1 ('shoulder')", 'home theta', 'outside']),
+    (dict(d=[0.0, 0.6]), ["joint 2 ('slide')", 'home d', 'outside']),
+    (dict(a=[float('nan'), 0.0]), ["joint 1 ('shoulder')", 'a', 'finite']),
+    (dict(alpha=[0.0, float('inf')]), ["joint 2 ('slide')", 'alpha', 'finite']),
+    (dict(joint_max=[1.0, 'x']), ["joint 2 ('slide')", 'joint_max', 'not a number']),
+    (dict(joint_types=[], theta=[], d=[], a=[], alpha=[], joint_min=[], joint_max=[],
+          joint_names=None), ['no joints']),
+    (dict(joint_names=['same', 'same']), ["joint 2 ('same')", 'twice']),
+    (dict(convention='craig'), ['convention', 'craig']),
+    (dict(base=np.ones((4, 4))), ['base', 'rigid']),
+    (dict(tool=np.eye(3)), ['tool', '4x4']),
+    (dict(tool=np.full((4, 4), np.nan)), ['tool', 'NaN']),
+])
+def test_bad_tables_name_the_joint_and_field(changes, words):
+    with pytest.raises(ValueError) as error:
+        Robot(**_table(**changes))
+    for word in words:
+        assert word in str(error.value)
+
+
+def test_wrong_configuration_shape_is_refused():
+    robot = Robot(**_table())
+    with pytest.raises(ValueError, match='expected 2 joint values'):
+        robot.fk([0.0])
+    with pytest.raises(ValueError, match='N x 2'):
+        robot.fk_batch(np.zeros((3, 3)))
+
+
+# ----------------------------------------------------------------------------- properties
+finite = st.floats(-3.0, 3.0, allow_nan=False)
+
+
+@st.composite
+def robots(draw, max_dof=8):
+    dof = draw(st.integers(1, max_dof))
+    types = draw(st.lists(st.sampled_from(['revolute', 'prismatic']), min_size=dof,
+                          max_size=dof))
+    lows = draw(st.lists(st.floats(-3.0, 0.0), min_size=dof, max_size=dof))
+    spans = draw(st.lists(st.floats(0.0, 3.0), min_size=dof, max_size=dof))
+    fraction = draw(st.lists(st.floats(0.0, 1.0), min_size=dof, max_size=dof))
+    home = [lo + f * s for lo, f, s in zip(lows, fraction, spans)]
+    theta = draw(st.lists(finite, min_size=dof, max_size=dof))
+    d = draw(st.lists(finite, min_size=dof, max_size=dof))
+    theta = [h if t == 'revolute' else v for h, t, v in zip(home, types, theta)]
+    d = [h if t == 'prismatic' else v for h, t, v in zip(home, types, d)]
+    return Robot(types, theta, d, draw(st.lists(finite, min_size=dof, max_size=dof)),
+                 draw(st.lists(finite, min_size=dof, max_size=dof)),
+                 lows, [lo + s for lo, s in zip(lows, spans)],
+                 convention=draw(st.sampled_from(['standard', 'modified'])),
+                 base=xyz_rpy_to_transform(draw(hnp.arrays(float, 3, elements=finite)),
+                                           draw(hnp.arrays(float, 3, elements=finite))),
+                 tool=xyz_rpy_to_transform(draw(hnp.arrays(float, 3, elements=finite)),
+                                           draw(hnp.arrays(float, 3, elements=finite))))
+
+
+@settings(max_examples=60, deadline=None)
+@given(robots(), st.integers(1, 12), st.integers(0, 2 ** 32 - 1))
+def test_fk_batch_equals_fk_row_by_row(robot, n, seed):
+    rng = np.random.default_rng(seed)
+    qs = np.array([robot.random(rng) for _ in range(n)])
+    batch = robot.fk_batch(qs)
+    for q, transform in zip(qs, batch):
+        np.testing.assert_allclose(transform, robot.fk(q), atol=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(robots(), st.integers(0, 2 ** 32 - 1))
+def test_last_frame_times_tool_is_fk(robot, seed):
+    q = robot.random(np.random.default_rng(seed))
+    frames = robot.frames(q)
+    assert frames.shape == (robot.dof + 1, 4, 4)
+    np.testing.assert_allclose(frames[-1] @ robot.tool, robot.fk(q), atol=1e-9)
+    np.testing.assert_allclose(frames[0], robot.base, atol=1e-12)
+
+
+@settings(max_examples=60, deadline=None)
+@given(robots(), st.data())
+def test_clamp_is_idempotent_and_inside_limits(robot, data):
+    q = data.draw(hnp.arrays(float, robot.dof, elements=st.floats(-1e6, 1e6)))
+    clamped = robot.clamp(q)
+    assert np.all(clamped >= robot.lower) and np.all(clamped <= robot.upper)
+    np.testing.assert_array_equal(robot.clamp(clamped), clamped)
+    inside = (q >= robot.lower) & (q <= robot.upper)
+    np.testing.assert_array_equal(clamped[inside], q[inside])
+
+
+@settings(max_examples=60, deadline=None)
+@given(robots(), st.integers(0, 2 ** 32 - 1))
+def test_random_is_inside_limits(robot, seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(20):
+        q = robot.random(rng)
+        assert np.all(q >= robot.lower) and np.all(q <= robot.upper)
+
+
+def test_fk_batch_crosses_block_boundaries():
+    robot = load_preset('stanford')
+    qs = np.array([robot.random(np.random.default_rng(s)) for s in range(2500)])
+    batch = robot.fk_batch(qs)
+    for i in (0, 1023, 1024, 2047, 2048, 2499):
+        np.testing.assert_allclose(batch[i], robot.fk(qs[i]), atol=1e-12)
+    assert robot.fk_batch(np.zeros((0, 6))).shape == (0, 4, 4)
