@@ -5,7 +5,7 @@
 # Everything is installed from PyPI into .venv/<distro>; a second run reuses it.
 
 SHELL := /bin/bash
-.SHELLFLAGS := -eu -o pipefail -c
+.SHELLFLAGS := -e -o pipefail -c
 ROS_DISTRO ?= jazzy
 ROBOT ?= default
 PYTHON ?= python3.11

@@ -90,7 +90,7 @@ def limit_warnings(robot, q):
         unit = 'rad' if robot.is_revolute[i] else 'm'
         if value < robot.lower[i] or value > robot.upper[i]:
             bound = robot.lower[i] if value < robot.lower[i] else robot.upper[i]
-            lines.append(f"warning: {robot.joint_names[i]} = {value:.6g} {unit} is outside "
+            lines.append(f'warning: {robot.joint_names[i]} = {value:.6g} {unit} is outside '
                          f'[{robot.lower[i]:.6g}, {robot.upper[i]:.6g}] by '
                          f'{abs(value - bound):.6g} {unit}; clamped')
     return lines

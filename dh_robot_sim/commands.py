@@ -39,7 +39,7 @@ class Outcome:
         self.clamped = clamped
 
     def clamp_report(self, robot):
-        """Return "<joint> by <excess> <unit> above/below the ... limit" per clamped joint, joined."""
+        """Return '<joint> by <excess> <unit> above/below the ... limit' per clamped joint."""
         parts = []
         for index, excess in self.clamped:
             unit = 'rad' if robot.is_revolute[index] else 'm'

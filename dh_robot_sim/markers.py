@@ -195,13 +195,13 @@ class RobotScene:
                 rail_frame = _translated(axis, np.array([0.0, 0.0, -q[i]]))
                 rail = np.array([[0.0, 0.0, robot.lower[i]], [0.0, 0.0, robot.upper[i]]])
                 specs.append(MarkerSpec('joints', robot.dof + i, 'LINE_LIST', rail_frame,
-                                        (0.3 * self.link_width, 0.0, 0.0), RAIL_GREY, rail))
+                                        (0.3 * self.link_width,) * 3, RAIL_GREY, rail))
         origins = frames[:, :3, 3]
         link_points = np.repeat(origins, 2, axis=0)[1:-1]
         if robot.dof > 0 and not np.array_equal(tool, frames[-1]):
             link_points = np.vstack([link_points, origins[-1], tool[:3, 3]])
         specs.append(MarkerSpec('links', 0, 'LINE_LIST', IDENTITY,
-                                (self.link_width, 0.0, 0.0), LINK_GREY, link_points))
+                                (self.link_width,) * 3, LINK_GREY, link_points))
         specs.append(MarkerSpec('base', 0, 'TRIANGLE_LIST', robot.base, (1.0, 1.0, 1.0),
                                 GREEN, self.cone))
         g = self.gripper
@@ -219,9 +219,9 @@ class RobotScene:
             specs.append(MarkerSpec('projection', 1 + k, 'SPHERE', _at(shadow),
                                     (0.035 * self.size,) * 3, DARK_RED))
         specs.append(MarkerSpec('projection', 4, 'LINE_LIST', IDENTITY,
-                                (0.004 * self.size, 0.0, 0.0), DARK_RED,
+                                (0.004 * self.size,) * 3, DARK_RED,
                                 np.array([p for s in shadows for p in (point, s)])))
-        specs.append(MarkerSpec('room', 0, 'LINE_LIST', IDENTITY, (0.003 * self.size, 0.0, 0.0),
+        specs.append(MarkerSpec('room', 0, 'LINE_LIST', IDENTITY, (0.003 * self.size,) * 3,
                                 ROOM_GREY, self.room_lines))
         if self.show_frames:
             length = 0.1 * self.size
@@ -229,12 +229,12 @@ class RobotScene:
                                     [0, 0, 0], [0, 0, length]], dtype=float)
             for k, frame in enumerate(frames):
                 specs.append(MarkerSpec('frames', k, 'LINE_LIST', frame,
-                                        (0.006 * self.size, 0.0, 0.0), AXIS_COLOURS[0],
+                                        (0.006 * self.size,) * 3, AXIS_COLOURS[0],
                                         axis_points))
         if self.show_readout:
             corner = np.array([self.room_min[0], self.room_max[1], self.room_max[2]])
             specs.append(MarkerSpec('readout', 0, 'TEXT_VIEW_FACING', _at(corner),
-                                    (0.0, 0.0, 0.045 * self.size), TEXT_WHITE,
+                                    (0.045 * self.size,) * 3, TEXT_WHITE,
                                     text=readout_text(tool)))
         return specs
 

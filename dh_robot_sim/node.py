@@ -181,8 +181,9 @@ class DhSimNode(Node):
     def _fill_table(self, preset):
         """Set the table, convention, base and tool parameters to the preset's values."""
         values = to_radians(preset_parameters(preset))
-        updates = [Parameter(name, value=values.get(name, [] if name in _STRING_ARRAYS
-                                                   else [0.0, 0.0, 0.0]))
+        empty = {name: [] if name in _STRING_ARRAYS else [0.0, 0.0, 0.0]
+                 for name in ROBOT_PARAMETERS}
+        updates = [Parameter(name, value=values.get(name, empty[name]))
                    for name in ROBOT_PARAMETERS if name != 'convention']
         updates.append(Parameter('convention', value=values.get('convention', 'standard')))
         self.set_parameters(updates)
@@ -242,8 +243,8 @@ class DhSimNode(Node):
         self._marker_messages = None
         self._markers_dirty = True
         self._last_marker_time = -math.inf
-        self._description_pub.publish(String(data=robot_to_urdf(robot,
-                                                                 root_link=self._frame_id)))
+        urdf = robot_to_urdf(robot, root_link=self._frame_id)
+        self._description_pub.publish(String(data=urdf))
         self._publish_markers(rebuild=True)
         self._publish_state()
 

@@ -88,7 +88,7 @@ class Robot:
     def __init__(self, joint_types, theta, d, a, alpha, joint_min, joint_max,
                  joint_names=None, convention=STANDARD, base=None, tool=None):
         if convention not in CONVENTIONS:
-            raise ValueError(f"convention: unknown D-H convention {convention!r}, "
+            raise ValueError(f'convention: unknown D-H convention {convention!r}, '
                              f"expected one of {', '.join(CONVENTIONS)}")
         if isinstance(joint_types, (str, bytes)) or joint_types is None:
             raise ValueError(f'joint_types: expected a list of joint types, got {joint_types!r}')
@@ -164,7 +164,7 @@ class Robot:
     # ----------------------------------------------------------------------- description
     @property
     def dof(self):
-        """Number of joints."""
+        """Return the number of joints."""
         return len(self._joint_types)
 
     @property
@@ -174,7 +174,7 @@ class Robot:
 
     @property
     def joint_index(self):
-        """Mapping of joint name to its 0-based position in joint order."""
+        """Return the mapping of joint name to its 0-based position in joint order."""
         return self._joint_index
 
     @property
@@ -184,7 +184,7 @@ class Robot:
 
     @property
     def convention(self):
-        """The D-H convention of the whole table: 'standard' or 'modified'."""
+        """Return the D-H convention of the whole table: 'standard' or 'modified'."""
         return self._convention
 
     @property

@@ -115,30 +115,30 @@ def test_defaults_and_attributes():
 
 
 def _table(**changes):
-    table = dict(joint_types=['revolute', 'prismatic'], theta=[0.0, 0.0], d=[0.0, 0.2],
-                 a=[0.3, 0.0], alpha=[0.0, 0.0], joint_min=[-1.0, 0.1], joint_max=[1.0, 0.5],
-                 joint_names=['shoulder', 'slide'])
+    table = {'joint_types': ['revolute', 'prismatic'], 'theta': [0.0, 0.0], 'd': [0.0, 0.2],
+             'a': [0.3, 0.0], 'alpha': [0.0, 0.0], 'joint_min': [-1.0, 0.1],
+             'joint_max': [1.0, 0.5], 'joint_names': ['shoulder', 'slide']}
     table.update(changes)
     return table
 
 
 @pytest.mark.parametrize('changes, words', [
-    (dict(d=[0.0]), ['d', '1 values for 2 joints']),
-    (dict(joint_names=['a']), ['joint_names', '1 names for 2 joints']),
-    (dict(joint_types=['revolute', 'spherical']), ["joint 2 ('slide')", 'spherical']),
-    (dict(joint_min=[2.0, 0.1]), ["joint 1 ('shoulder')", 'joint_min', 'joint_max']),
-    (dict(theta=[1.5, 0.0]), ["joint 1 ('shoulder')", 'home theta', 'outside']),
-    (dict(d=[0.0, 0.6]), ["joint 2 ('slide')", 'home d', 'outside']),
-    (dict(a=[float('nan'), 0.0]), ["joint 1 ('shoulder')", 'a', 'finite']),
-    (dict(alpha=[0.0, float('inf')]), ["joint 2 ('slide')", 'alpha', 'finite']),
-    (dict(joint_max=[1.0, 'x']), ["joint 2 ('slide')", 'joint_max', 'not a number']),
-    (dict(joint_types=[], theta=[], d=[], a=[], alpha=[], joint_min=[], joint_max=[],
-          joint_names=None), ['no joints']),
-    (dict(joint_names=['same', 'same']), ["joint 2 ('same')", 'twice']),
-    (dict(convention='craig'), ['convention', 'craig']),
-    (dict(base=np.ones((4, 4))), ['base', 'rigid']),
-    (dict(tool=np.eye(3)), ['tool', '4x4']),
-    (dict(tool=np.full((4, 4), np.nan)), ['tool', 'NaN']),
+    ({'d': [0.0]}, ['d', '1 values for 2 joints']),
+    ({'joint_names': ['a']}, ['joint_names', '1 names for 2 joints']),
+    ({'joint_types': ['revolute', 'spherical']}, ["joint 2 ('slide')", 'spherical']),
+    ({'joint_min': [2.0, 0.1]}, ["joint 1 ('shoulder')", 'joint_min', 'joint_max']),
+    ({'theta': [1.5, 0.0]}, ["joint 1 ('shoulder')", 'home theta', 'outside']),
+    ({'d': [0.0, 0.6]}, ["joint 2 ('slide')", 'home d', 'outside']),
+    ({'a': [float('nan'), 0.0]}, ["joint 1 ('shoulder')", 'a', 'finite']),
+    ({'alpha': [0.0, float('inf')]}, ["joint 2 ('slide')", 'alpha', 'finite']),
+    ({'joint_max': [1.0, 'x']}, ["joint 2 ('slide')", 'joint_max', 'not a number']),
+    ({'joint_types': [], 'theta': [], 'd': [], 'a': [], 'alpha': [], 'joint_min': [],
+      'joint_max': [], 'joint_names': None}, ['no joints']),
+    ({'joint_names': ['same', 'same']}, ["joint 2 ('same')", 'twice']),
+    ({'convention': 'craig'}, ['convention', 'craig']),
+    ({'base': np.ones((4, 4))}, ['base', 'rigid']),
+    ({'tool': np.eye(3)}, ['tool', '4x4']),
+    ({'tool': np.full((4, 4), np.nan)}, ['tool', 'NaN']),
 ])
 def test_bad_tables_name_the_joint_and_field(changes, words):
     with pytest.raises(ValueError) as error:

@@ -1,0 +1,19 @@
+# The example1 preset (config/robots/example1.yaml) as an explicit D-H table in radians and meters:
+# ros2 run dh_robot_sim dh_sim_node --ros-args --params-file config/example1.yaml
+# Copy it to make your own robot. Write every number as a float (0.0, not 0): rcl rejects
+# a list that mixes integers and floats.
+dh_sim_node:
+  ros__parameters:
+    joint_names: [joint1, joint2, joint3]
+    joint_types: [revolute, prismatic, revolute]
+    theta: [0.0, 0.0, 0.5235987755982988]
+    d: [0.4, 0.4, 0.0]
+    a: [0.0, 0.0, 0.3]
+    alpha: [-1.5707963267948966, 1.5707963267948966, 0.0]
+    joint_min: [-3.141592653589793, 0.2, -2.356194490192345]
+    joint_max: [3.141592653589793, 0.8, 2.356194490192345]
+    convention: standard
+    base_xyz: [0.0, 0.0, 0.0]
+    base_rpy: [0.0, 0.0, 0.0]
+    tool_xyz: [0.0, 0.0, 0.0]
+    tool_rpy: [0.0, 0.0, 0.0]

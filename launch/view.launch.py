@@ -1,0 +1,32 @@
+"""
+The simulator with robot_state_publisher, RViz and joint_state_publisher_gui.
+
+ros2 launch dh_robot_sim view.launch.py preset:=puma560
+The GUI's sliders publish on joint_commands; the simulator clamps them and publishes
+joint_states, which robot_state_publisher turns into TF for every D-H frame.
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+
+def generate_launch_description():
+    rviz_config = os.path.join(get_package_share_directory('dh_robot_sim'), 'config',
+                               'dh_sim.rviz')
+    return LaunchDescription([
+        DeclareLaunchArgument('preset', default_value='default',
+                              description='preset name or preset/params YAML path'),
+        Node(package='dh_robot_sim', executable='dh_sim_node', name='dh_sim_node',
+             output='screen', parameters=[{'preset': LaunchConfiguration('preset')}]),
+        Node(package='robot_state_publisher', executable='robot_state_publisher',
+             name='robot_state_publisher', output='screen'),
+        Node(package='joint_state_publisher_gui', executable='joint_state_publisher_gui',
+             name='joint_state_publisher_gui',
+             remappings=[('joint_states', 'joint_commands')]),
+        Node(package='rviz2', executable='rviz2', name='rviz2', arguments=['-d', rviz_config]),
+    ])

@@ -1,0 +1,102 @@
+"""A probe node beside the simulator: publishes commands, records what comes out."""
+
+import time
+
+from geometry_msgs.msg import PoseStamped
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, String
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
+
+# Deep enough that a DELETEALL followed at once by an update is not squeezed out.
+LATCHED = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class Probe:
+    """Talk to a dh_sim_node under ``namespace`` from a node of our own."""
+
+    def __init__(self, context, namespace='', extra_nodes=()):
+        self.context = context
+        self.node = Node('probe', namespace=namespace or '/', context=context)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+        for extra in extra_nodes:
+            self.executor.add_node(extra)
+        self.states, self.poses, self.transforms = [], [], []
+        self.markers, self.descriptions = [], []
+        prefix = namespace.rstrip('/') + '/' if namespace else ''
+        self.prefix = prefix
+        self.commands = self.node.create_publisher(JointState, prefix + 'joint_commands', 10)
+        self.node.create_subscription(JointState, prefix + 'joint_states',
+                                      self.states.append, 10)
+        self.node.create_subscription(PoseStamped, prefix + 'end_effector_pose',
+                                      self.poses.append, 10)
+        self.node.create_subscription(Float64MultiArray, prefix + 'end_effector_transform',
+                                      self.transforms.append, 10)
+        self.node.create_subscription(MarkerArray, prefix + 'robot_markers',
+                                      self.markers.append, LATCHED)
+        self.node.create_subscription(String, prefix + 'robot_description',
+                                      self.descriptions.append, LATCHED)
+        self._clients = {}
+
+    def spin_until(self, condition, timeout=10.0):
+        """Spin until ``condition()`` is true; return whether it became true in time."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if condition():
+                return True
+            self.executor.spin_once(timeout_sec=0.02)
+        return condition()
+
+    def spin_for(self, seconds):
+        """Spin for ``seconds`` whatever arrives."""
+        self.spin_until(lambda: False, timeout=seconds)
+
+    def wait_for_subscriber(self, timeout=10.0):
+        """Wait until the simulator subscribes to joint_commands."""
+        assert self.spin_until(lambda: self.commands.get_subscription_count() > 0, timeout), \
+            'the simulator never subscribed to joint_commands'
+
+    def send(self, names=(), positions=()):
+        """Publish one JointState command."""
+        message = JointState()
+        message.name = list(names)
+        message.position = [float(p) for p in positions]
+        self.commands.publish(message)
+
+    def command_and_wait(self, names=(), positions=(), timeout=10.0):
+        """Publish a command; return the first joint_states after it that differs from before."""
+        self.spin_until(lambda: self.states, timeout)
+        before = list(self.states[-1].position) if self.states else None
+        self.send(names, positions)
+        assert self.spin_until(lambda: self.states and list(self.states[-1].position) != before,
+                               timeout), 'no joint_states reflecting the command'
+        return self.states[-1]
+
+    def call(self, service, timeout=10.0):
+        """Call a std_srvs/Trigger service of the simulator; return its response."""
+        name = self.prefix + 'dh_sim_node/' + service
+        if name not in self._clients:
+            self._clients[name] = self.node.create_client(Trigger, name)
+        client = self._clients[name]
+        assert self.spin_until(client.service_is_ready, timeout), f'{name} not available'
+        future = client.call_async(Trigger.Request())
+        assert self.spin_until(future.done, timeout), f'{name} did not answer'
+        return future.result()
+
+    def close(self):
+        """Destroy the probe node and its executor."""
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+def new_context():
+    """Return an initialised rclpy Context of its own."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    return context

@@ -1,0 +1,58 @@
+"""dh_sim_fk, the installed console script."""
+
+import os
+import subprocess
+
+from ament_index_python.packages import get_package_prefix
+import pytest
+
+FK = os.path.join(get_package_prefix('dh_robot_sim'), 'lib', 'dh_robot_sim', 'dh_sim_fk')
+CONFIG = os.path.join(os.path.dirname(__file__), '..', 'config')
+
+
+def run(*args):
+    return subprocess.run([FK, *args], capture_output=True, text=True, timeout=60)
+
+
+def test_seed_configuration_prints_n_o_a_p():
+    result = run('--preset', 'puma560', '--deg', '-60', '30', '-10', '-20', '90', '-180')
+    assert result.returncode == 0, result.stderr
+    # Corke's toolbox at this configuration (shoulder height removed): P and a.
+    assert 'P = (-0.007276, -0.287497,  0.628602)' in result.stdout
+    assert 'a = (-0.145313,  0.935730, -0.321394)' in result.stdout
+
+
+def test_home_from_a_params_file_in_radians():
+    result = run('--params-file', os.path.join(CONFIG, 'puma560.yaml'))
+    assert result.returncode == 0, result.stderr
+    assert 'P = ( 0.452100, -0.150050,  0.431800)' in result.stdout
+    result = run('--params-file', os.path.join(CONFIG, 'puma560.yaml'), '--rad',
+                 '0', '0', '0', '0', '0', '0')
+    assert 'P = ( 0.452100, -0.150050,  0.431800)' in result.stdout
+
+
+def test_out_of_limits_values_warn_and_clamp():
+    result = run('--preset', 'scara', '--deg', '0', '0', '0.5', '0')
+    assert result.returncode == 0
+    assert 'joint3 = 0.5 m is outside [0, 0.21]' in result.stderr
+
+
+def test_urdf_output():
+    result = run('--preset', 'stanford', '--urdf')
+    assert result.returncode == 0 and result.stdout.startswith('<?xml')
+    assert 'type="prismatic"' in result.stdout
+
+
+@pytest.mark.parametrize('args, words', [
+    (['--preset', 'nope'], "unknown preset 'nope'"),
+    (['--preset', 'puma560', '--deg', '1', '2'], 'has 6 joints, 2 values given'),
+    (['--preset', 'puma560', '--deg', 'x'], "invalid float value: 'x'"),
+    (['--params-file', '/nonexistent.yaml'], 'cannot read'),
+    (['--deg', 'nan', '0', '0'], 'finite'),
+])
+def test_bad_input_is_one_line_and_exit_2(args, words):
+    result = run(*args)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and words in lines[0], result.stderr
+    assert 'Traceback' not in result.stderr

@@ -1,0 +1,256 @@
+"""dh_sim_node in-process: the node class in its own Context, over real DDS to a probe."""
+
+import io
+import math
+import os
+
+from dh_robot_sim import load_preset, PRESETS
+from dh_robot_sim.kinematics import quaternion_to_matrix
+from dh_robot_sim.node import DhSimNode, StartupError
+import numpy as np
+import pytest
+import rclpy
+from rclpy.parameter import Parameter
+from ros_harness import new_context, Probe
+from visualization_msgs.msg import Marker
+import yourdfpy
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture
+def context():
+    ctx = new_context()
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+@pytest.fixture
+def sim(context):
+    """Return a factory of (node, probe) for given parameter overrides."""
+    made = []
+
+    def make(namespace='', **parameters):
+        node = DhSimNode(context=context, namespace=namespace or '/', parameter_overrides=[
+            Parameter(name, value=value) for name, value in parameters.items()])
+        probe = Probe(context, namespace, extra_nodes=[node])
+        made.append((node, probe))
+        probe.wait_for_subscriber()
+        return node, probe
+
+    yield make
+    for node, probe in made:
+        probe.close()
+        node.destroy_node()
+
+
+def pose_matrix(pose):
+    """Return the 4x4 of a geometry_msgs/Pose."""
+    transform = np.eye(4)
+    o = pose.orientation
+    transform[:3, :3] = quaternion_to_matrix([o.x, o.y, o.z, o.w])
+    transform[:3, 3] = (pose.position.x, pose.position.y, pose.position.z)
+    return transform
+
+
+@pytest.mark.parametrize('preset', PRESETS)
+def test_each_preset_loads_and_fills_the_table(sim, preset):
+    node, probe = sim(preset=preset)
+    robot = load_preset(preset)
+    assert node.robot == robot
+    assert list(node.get_parameter('joint_types').value) == list(robot.joint_types)
+    np.testing.assert_allclose(node.get_parameter('joint_max').value, robot.upper)
+    assert node.get_parameter('convention').value == robot.convention
+    assert probe.spin_until(lambda: probe.states and probe.poses)
+    np.testing.assert_allclose(probe.states[-1].position, robot.home)
+
+
+def test_named_partial_and_unnamed_commands(sim):
+    node, probe = sim(preset='puma560')
+    state = probe.command_and_wait(['joint2', 'joint5'], [0.5, -0.25])
+    expected = np.array([0.0, 0.5, 0.0, 0.0, -0.25, 0.0])
+    np.testing.assert_allclose(state.position, expected)
+    assert list(state.name) == [f'joint{i}' for i in range(1, 7)]
+    q = np.radians([-60, 30, -10, -20, 90, -180])
+    state = probe.command_and_wait([], q)
+    np.testing.assert_allclose(state.position, q)
+    # pose and transform come from the same callback, for the same q
+    assert probe.spin_until(lambda: len(probe.transforms) and np.allclose(
+        np.reshape(probe.transforms[-1].data, (4, 4)), load_preset('puma560').fk(q)))
+    np.testing.assert_allclose(pose_matrix(probe.poses[-1].pose), load_preset('puma560').fk(q),
+                               atol=1e-9)
+    assert probe.poses[-1].header.frame_id == 'world'
+    layout = probe.transforms[-1].layout.dim
+    assert [(d.label, d.size, d.stride) for d in layout] == [('rows', 4, 16), ('cols', 4, 4)]
+
+
+def test_out_of_limit_values_are_clamped_with_a_warning(sim, capfd):
+    node, probe = sim(preset='puma560')
+    state = probe.command_and_wait(['joint1'], [4.0])
+    assert state.position[0] == pytest.approx(math.radians(160))
+    err = capfd.readouterr().err
+    assert 'joint1' in err and 'clamped' in err
+    assert f'{4.0 - math.radians(160):.6g}' in err
+
+
+def test_unknown_names_are_skipped_and_named(sim, capfd):
+    node, probe = sim(preset='puma560')
+    state = probe.command_and_wait(['elbow_typo', 'joint3'], [1.0, -0.5])
+    np.testing.assert_allclose(state.position, [0, 0, -0.5, 0, 0, 0])
+    assert 'elbow_typo' in capfd.readouterr().err
+
+
+@pytest.mark.parametrize('names, positions, words', [
+    ([], [], 'empty'),
+    (['joint1'], [float('nan')], 'nan'),
+    ([], [0.0, 0.0, float('inf'), 0.0, 0.0, 0.0], 'inf'),
+    (['joint1', 'joint2'], [0.1], '2 names but 1 positions'),
+    (['joint1', 'joint1'], [0.1, 0.2], 'more than once: joint1'),
+    ([], [0.1, 0.2], '2 positions without names, expected 6'),
+    (['nobody'], [0.3], "no known joint among 'nobody'"),
+])
+def test_bad_commands_move_nothing_and_say_why(sim, capfd, names, positions, words):
+    node, probe = sim(preset='puma560')
+    probe.command_and_wait(['joint4'], [0.3])
+    before = node.q.copy()
+    count = len(probe.states)
+    probe.send(names, positions)
+    probe.spin_for(0.3)
+    np.testing.assert_array_equal(node.q, before)
+    assert all(np.allclose(s.position, before) for s in probe.states[count:])
+    assert words in capfd.readouterr().err
+    state = probe.command_and_wait(['joint4'], [0.4])  # still alive and obeying
+    assert state.position[3] == pytest.approx(0.4)
+
+
+def test_home_random_and_their_answers(sim):
+    node, probe = sim(preset='stanford')
+    robot = load_preset('stanford')
+    probe.command_and_wait(['joint1'], [1.0])
+    answer = probe.call('random')
+    assert answer.success and 'joint3=' in answer.message
+    commanded = [1.0, 0, 0.5, 0, 0, 0]
+    assert probe.spin_until(lambda: not np.allclose(probe.states[-1].position, commanded))
+    q = np.array(probe.states[-1].position)
+    assert np.all(q >= robot.lower) and np.all(q <= robot.upper)
+    answer = probe.call('home')
+    assert answer.success and 'home' in answer.message
+    assert probe.spin_until(lambda: np.allclose(probe.states[-1].position, robot.home))
+
+
+def test_set_builds_the_robot_from_parameters(sim):
+    node, probe = sim(preset='puma560')
+    assert probe.spin_until(lambda: probe.markers and probe.descriptions)
+    node.set_parameters([Parameter('preset', value='scara')])
+    answer = probe.call('set')
+    assert answer.success, answer.message
+    assert node.robot == load_preset('scara')
+    assert probe.spin_until(lambda: len(probe.states[-1].position) == 4)
+    assert probe.spin_until(lambda: any(m.markers and m.markers[0].action == Marker.DELETEALL
+                                        for m in probe.markers[1:]))
+    assert probe.spin_until(lambda: len(probe.descriptions) >= 2)
+    assert 'prismatic' in probe.descriptions[-1].data
+
+
+def test_table_parameters_take_effect_on_set_only(sim):
+    node, probe = sim(preset='planar_3r')
+    node.set_parameters_atomically([Parameter('a', value=[0.5, 0.5, 0.5])])
+    assert node.robot == load_preset('planar_3r')
+    assert probe.call('set').success
+    np.testing.assert_allclose(node.robot.a, [0.5, 0.5, 0.5])
+    np.testing.assert_allclose(node.robot.fk(node.robot.home)[:3, 3], [1.5, 0, 0], atol=1e-12)
+    # one at a time: inconsistent in between, consistent on set; integers accepted
+    node.set_parameters([Parameter('joint_types', value=['revolute', 'prismatic'])])
+    for name, value in (('joint_names', ['turn', 'slide']), ('theta', [0, 0]),
+                        ('d', [0.0, 0.2]), ('a', [0.3, 0.0]), ('alpha', [0, 0]),
+                        ('joint_min', [-1, 0]), ('joint_max', [1.0, 0.5])):
+        assert node.set_parameters([Parameter(name, value=value)])[0].successful
+    assert probe.call('set').success
+    assert node.robot.joint_names == ('turn', 'slide')
+    np.testing.assert_allclose(node.robot.home, [0.0, 0.2])
+
+
+def test_a_refused_set_keeps_the_running_robot(sim):
+    node, probe = sim(preset='puma560')
+    probe.command_and_wait(['joint2'], [0.7])
+    running, q = node.robot, node.q.copy()
+    node.set_parameters([Parameter('joint_min', value=[0.0, 0.0, 0.0, 0.0, 0.0, 9.0])])
+    answer = probe.call('set')
+    assert not answer.success
+    assert "joint 6 ('joint6')" in answer.message and 'joint_min' in answer.message
+    assert node.robot is running
+    np.testing.assert_array_equal(node.q, q)
+    node.set_parameters([Parameter('d', value=[0.0])])
+    answer = probe.call('set')
+    assert not answer.success and 'd: 1 values for 6 joints' in answer.message
+
+
+def test_wrong_parameter_types_and_unknown_presets_are_refused(sim):
+    node, probe = sim()
+    result = node.set_parameters([Parameter('theta', value=['a'])])[0]
+    assert not result.successful and 'theta' in result.reason
+    result = node.set_parameters([Parameter('preset', value='no_such_robot')])[0]
+    assert not result.successful and 'no_such_robot' in result.reason
+    assert node.get_parameter('preset').value == 'default'
+
+
+def test_robot_description_gives_the_same_pose_as_fk(sim):
+    for preset in ('puma560', 'puma560_modified', 'stanford'):
+        node, probe = sim(namespace=f'/{preset}', preset=preset, base_xyz=[0.1, 0.2, 0.3],
+                          tool_xyz=[0.0, 0.0, 0.05], tool_rpy=[0.0, 0.3, 0.0])
+        assert probe.spin_until(lambda: probe.descriptions)
+        urdf = yourdfpy.URDF.load(io.StringIO(probe.descriptions[-1].data),
+                                  build_scene_graph=True, load_meshes=False)
+        assert [j.name for j in urdf.robot.joints if j.type != 'fixed'] == \
+            list(node.robot.joint_names)
+        rng = np.random.default_rng(5)
+        for _ in range(5):
+            q = node.robot.random(rng)
+            urdf.update_cfg(dict(zip(node.robot.joint_names, q)))
+            np.testing.assert_allclose(urdf.get_transform('tool', 'world'), node.robot.fk(q),
+                                       atol=1e-9)
+
+
+def test_markers_are_latched_with_deleteall_first(sim):
+    node, probe = sim(preset='example2')
+    assert probe.spin_until(lambda: probe.markers)  # latched: a late joiner gets them
+    count = len(probe.markers)
+    assert probe.call('set').success
+    rebuilt = [m.markers for m in probe.markers[count:] if m.markers[0].action == Marker.DELETEALL]
+    assert probe.spin_until(lambda: rebuilt or rebuilt.extend(
+        m.markers for m in probe.markers[count:] if m.markers[0].action == Marker.DELETEALL))
+    first = rebuilt[0]
+    for marker in first[1:]:
+        assert marker.ns and marker.header.frame_id == 'world'
+        assert min(marker.scale.x, marker.scale.y, marker.scale.z) > 0 and marker.color.a > 0
+        o = marker.pose.orientation
+        assert math.isclose(o.x ** 2 + o.y ** 2 + o.z ** 2 + o.w ** 2, 1.0, rel_tol=1e-9)
+    # a move updates poses only: same markers, no DELETEALL
+    probe.command_and_wait(['joint1'], [1.0])
+    count = len(probe.markers)
+    assert probe.spin_until(lambda: len(probe.markers) > count)
+    moved = probe.markers[-1].markers
+    assert [(m.ns, m.id) for m in moved] == [(m.ns, m.id) for m in first[1:]]
+
+
+def test_bad_startup_table_raises_one_line(context):
+    overrides = [Parameter('joint_types', value=['revolute']), Parameter('theta', value=[0.0]),
+                 Parameter('d', value=[0.0]), Parameter('a', value=[1.0]),
+                 Parameter('alpha', value=[0.0]), Parameter('joint_min', value=[0.5]),
+                 Parameter('joint_max', value=[1.0])]
+    with pytest.raises(StartupError) as error:
+        DhSimNode(context=context, parameter_overrides=overrides)
+    assert str(error.value) == "joint 1 ('joint1'): home theta (0) is outside the limits [0.5, 1]"
+
+
+@pytest.mark.parametrize('preset', ['default', 'puma560', 'example1', 'example2', 'example3'])
+def test_params_file_through_rcl_gives_exactly_the_preset(preset):
+    path = os.path.join(os.path.dirname(__file__), '..', 'config', f'{preset}.yaml')
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, args=['dh_sim_node', '--ros-args', '--params-file', path])
+    try:
+        node = DhSimNode(context=ctx)
+        assert node.robot == load_preset(preset)
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)

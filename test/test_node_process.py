@@ -1,0 +1,145 @@
+"""dh_sim_node as users run it: the colcon-installed executable, over DDS, and signals."""
+
+import os
+import signal
+import subprocess
+
+from ament_index_python.packages import get_package_prefix
+from dh_robot_sim import load_preset
+import numpy as np
+import pytest
+import rclpy
+from ros_harness import new_context, Probe
+
+pytestmark = pytest.mark.ros
+EXECUTABLES = os.path.join(get_package_prefix('dh_robot_sim'), 'lib', 'dh_robot_sim')
+
+
+def executable(name):
+    """Return the path of an installed console script, as ros2 run finds it."""
+    return os.path.join(EXECUTABLES, name)
+
+
+class Simulator:
+    """A dh_sim_node subprocess; stopped (and reaped) by the test that started it."""
+
+    def __init__(self, *ros_args):
+        self.process = subprocess.Popen(
+            [executable('dh_sim_node'), '--ros-args', *ros_args],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def stop(self, sig=signal.SIGINT, timeout=15.0):
+        """Send ``sig``; return (exit code, stderr)."""
+        if self.process.poll() is None:
+            self.process.send_signal(sig)
+        try:
+            _, err = self.process.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            _, err = self.process.communicate()
+        return self.process.returncode, err
+
+
+@pytest.fixture
+def simulators():
+    started = []
+
+    def start(*ros_args):
+        simulator = Simulator(*ros_args)
+        started.append(simulator)
+        return simulator
+
+    yield start
+    for simulator in started:
+        if simulator.process.poll() is None:
+            simulator.process.kill()
+            simulator.process.communicate()
+
+
+@pytest.fixture
+def context():
+    ctx = new_context()
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def test_commanded_over_dds_then_sigint_exits_0(simulators, context):
+    simulator = simulators('-p', 'preset:=puma560')
+    probe = Probe(context)
+    try:
+        probe.wait_for_subscriber(timeout=20.0)
+        q = np.radians([150, -45, 30, 45, 0, 90])
+        state = probe.command_and_wait([], q)
+        np.testing.assert_allclose(state.position, q)
+        assert probe.spin_until(lambda: probe.poses and np.isclose(
+            probe.poses[-1].pose.position.x, load_preset('puma560').fk(q)[0, 3]))
+        assert probe.spin_until(lambda: probe.markers and probe.descriptions)
+        assert probe.call('random').success
+    finally:
+        probe.close()
+    code, err = simulator.stop(signal.SIGINT)
+    assert code == 0, err
+    assert 'Traceback' not in err
+
+
+def test_two_namespaced_robots_do_not_interfere_and_sigterm_exits_0(simulators, context):
+    arm1 = simulators('-r', '__ns:=/arm1', '-p', 'preset:=puma560')
+    arm2 = simulators('-r', '__ns:=/arm2', '-p', 'preset:=scara')
+    probe1, probe2 = Probe(context, '/arm1'), Probe(context, '/arm2')
+    try:
+        probe1.wait_for_subscriber(timeout=20.0)
+        probe2.wait_for_subscriber(timeout=20.0)
+        assert probe2.spin_until(lambda: probe2.states)
+        state = probe1.command_and_wait(['joint1', 'joint2'], [0.5, 0.25])
+        np.testing.assert_allclose(state.position, [0.5, 0.25, 0, 0, 0, 0])
+        probe2.spin_for(0.5)
+        assert all(len(s.position) == 4 and np.allclose(s.position, 0.0) for s in probe2.states)
+        state = probe2.command_and_wait(['joint3'], [0.1])
+        np.testing.assert_allclose(state.position, [0, 0, 0.1, 0])
+        assert probe1.call('home').success
+        assert probe1.spin_until(lambda: np.allclose(probe1.states[-1].position, 0.0))
+        assert np.allclose(probe2.states[-1].position, [0, 0, 0.1, 0])
+        assert 'prismatic' in probe2.descriptions[-1].data
+        assert 'prismatic' not in probe1.descriptions[-1].data
+    finally:
+        probe1.close()
+        probe2.close()
+    for simulator in (arm1, arm2):
+        code, err = simulator.stop(signal.SIGTERM)
+        assert code == 0, err
+        assert 'Traceback' not in err
+
+
+@pytest.mark.parametrize('ros_args, words', [
+    (['-p', 'joint_types:=[revolute, prismatic]', '-p', 'theta:=[0.0, 0.0]',
+      '-p', 'd:=[0.0, 0.5]', '-p', 'a:=[1, 0]', '-p', 'alpha:=[0.0, 0.0]',
+      '-p', 'joint_min:=[-1.0, 0.0]', '-p', 'joint_max:=[1.0, 0.2]'],
+     ["joint 2 ('joint2')", 'home d (0.5) is outside the limits [0, 0.2]']),
+    (['-p', 'preset:=no_such_robot'], ["unknown preset 'no_such_robot'"]),
+    (['-p', 'joint_types:=[revolute]', '-p', 'theta:=[0.0, 1.0]'], ['theta: 2 values']),
+])
+def test_bad_startup_table_one_error_line_exit_1(ros_args, words):
+    result = subprocess.run([executable('dh_sim_node'), '--ros-args', *ros_args],
+                            capture_output=True, text=True, timeout=30)
+    assert result.returncode == 1
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, result.stderr
+    assert '[ERROR]' in lines[0]
+    for word in words:
+        assert word in lines[0]
+    assert 'Traceback' not in result.stdout + result.stderr
+
+
+def test_integers_from_the_command_line_are_accepted(simulators, context):
+    simulator = simulators('-p', 'joint_types:=[revolute, revolute]', '-p', 'theta:=[0, 0]',
+                           '-p', 'd:=[0, 0]', '-p', 'a:=[1, 1]', '-p', 'alpha:=[0, 0]',
+                           '-p', 'joint_min:=[-3, -3]', '-p', 'joint_max:=[3, 3]')
+    probe = Probe(context)
+    try:
+        probe.wait_for_subscriber(timeout=20.0)
+        assert probe.spin_until(lambda: probe.poses)
+        assert probe.poses[-1].pose.position.x == pytest.approx(2.0)
+    finally:
+        probe.close()
+    code, err = simulator.stop()
+    assert code == 0, err

@@ -1,0 +1,109 @@
+"""Presets, params files and the parameter round trip."""
+
+import os
+
+from dh_robot_sim import load_preset, PRESETS, Robot
+from dh_robot_sim.kinematics import xyz_rpy_to_transform
+from dh_robot_sim.presets import (parameters_yaml, preset_directory, read_parameter_file,
+                                  robot_from_parameters, robot_to_parameters,
+                                  write_parameters_file)
+from hypothesis import given, settings, strategies as st
+import numpy as np
+import pytest
+import yaml
+
+SEED_PRESETS = ('default', 'puma560', 'example1', 'example2', 'example3')
+CONFIG = os.path.join(os.path.dirname(__file__), '..', 'config')
+
+
+def test_every_preset_file_is_listed_and_names_its_source():
+    files = sorted(f[:-5] for f in os.listdir(preset_directory()) if f.endswith('.yaml'))
+    assert files == sorted(PRESETS)
+    for name in PRESETS:
+        with open(os.path.join(preset_directory(), f'{name}.yaml')) as stream:
+            assert stream.readline().startswith('# ')
+
+
+@pytest.mark.parametrize('name, kinds', [
+    ('example1', 'RPR'), ('example2', 'RPPR'), ('example3', 'RRRRRR'), ('stanford', 'RRPRRR'),
+    ('scara', 'RRPR'), ('cylindrical', 'RPP'), ('planar_3r', 'RRR'), ('puma560', 'RRRRRR')])
+def test_preset_joint_types(name, kinds):
+    robot = load_preset(name)
+    assert ''.join('R' if r else 'P' for r in robot.is_revolute) == kinds
+
+
+def test_one_preset_is_modified_dh():
+    assert any(load_preset(name).convention == 'modified' for name in PRESETS)
+
+
+def test_puma560_limits_in_degrees():
+    robot = load_preset('puma560')
+    np.testing.assert_allclose(np.degrees(robot.lower), [-160, -45, -225, -110, -100, -266])
+    np.testing.assert_allclose(np.degrees(robot.upper), [160, 225, 45, 170, 100, 266])
+
+
+@pytest.mark.parametrize('name', SEED_PRESETS)
+def test_config_params_file_is_exactly_the_preset(name):
+    path = os.path.join(CONFIG, f'{name}.yaml')
+    assert robot_from_parameters(read_parameter_file(path)) == load_preset(name)
+    assert load_preset(path) == load_preset(name)
+
+
+@pytest.mark.parametrize('name', SEED_PRESETS)
+def test_config_params_files_hold_no_integers(name):
+    # rcl's params-file parser rejects a list that mixes 0 and 0.4318.
+    with open(os.path.join(CONFIG, f'{name}.yaml')) as stream:
+        params = yaml.safe_load(stream)['dh_sim_node']['ros__parameters']
+    for key, value in params.items():
+        if isinstance(value, list) and value and not isinstance(value[0], str):
+            assert all(isinstance(v, float) for v in value), key
+
+
+def test_integers_are_accepted_in_parameter_sets():
+    robot = robot_from_parameters({'joint_types': ['revolute'], 'theta': [0], 'd': [1],
+                                   'a': [0], 'alpha': [0], 'joint_min': [-1], 'joint_max': [1]})
+    np.testing.assert_allclose(robot.fk([0])[:3, 3], [0, 0, 1])
+
+
+ONE_JOINT = {'joint_types': ['revolute'], 'theta': [0.0], 'd': [0.0], 'a': [0.0],
+             'alpha': [0.0], 'joint_min': [-1.0], 'joint_max': [1.0]}
+
+
+@pytest.mark.parametrize('params, words', [
+    ({}, 'joint_types: missing'),
+    ({**ONE_JOINT, 'base_xyz': [0.0, 1.0]}, 'base_xyz: expected three'),
+    ({**ONE_JOINT, 'angle_unit': 'grad'}, 'angle_unit'),
+])
+def test_bad_parameter_sets(params, words):
+    with pytest.raises(ValueError, match=words):
+        robot_from_parameters(params)
+
+
+def test_bad_files_and_names(tmp_path):
+    with pytest.raises(ValueError, match='unknown preset'):
+        load_preset('nonsense')
+    broken = tmp_path / 'broken.yaml'
+    broken.write_text('joint_types: [revolute\n')
+    with pytest.raises(ValueError, match='not valid YAML'):
+        load_preset(str(broken))
+    with pytest.raises(ValueError, match='cannot read'):
+        load_preset(str(tmp_path / 'missing.yaml'))
+
+
+angles = st.floats(-3.0, 3.0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sampled_from(PRESETS), st.lists(angles, min_size=6, max_size=6))
+def test_parameters_round_trip_through_a_params_file(tmp_path_factory, name, pose):
+    preset = load_preset(name)
+    robot = Robot(preset.joint_types, preset.theta, preset.d, preset.a, preset.alpha,
+                  preset.lower, preset.upper, preset.joint_names, preset.convention,
+                  base=xyz_rpy_to_transform(pose[:3], pose[3:]))
+    path = write_parameters_file(robot, tmp_path_factory.mktemp('p') / 'robot.yaml')
+    again = robot_from_parameters(read_parameter_file(path))
+    assert again.joint_names == robot.joint_names and again.convention == robot.convention
+    np.testing.assert_array_equal(again.upper, robot.upper)
+    np.testing.assert_allclose(again.base, robot.base, atol=1e-12)
+    assert robot_to_parameters(again)['joint_types'] == list(robot.joint_types)
+    assert 'ros__parameters' in parameters_yaml(robot)

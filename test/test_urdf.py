@@ -1,0 +1,30 @@
+"""The URDF generator, read back by an independent parser (yourdfpy)."""
+
+import io
+
+from dh_robot_sim import load_preset, PRESETS
+from dh_robot_sim.urdf import robot_to_urdf
+import numpy as np
+import pytest
+import yourdfpy
+
+
+@pytest.mark.parametrize('name', PRESETS)
+def test_urdf_pose_equals_fk(name):
+    robot = load_preset(name)
+    urdf = yourdfpy.URDF.load(io.StringIO(robot_to_urdf(robot)), build_scene_graph=True,
+                              load_meshes=False)
+    moving = [j for j in urdf.robot.joints if j.type != 'fixed']
+    assert [j.name for j in moving] == list(robot.joint_names)
+    assert [j.type for j in moving] == list(robot.joint_types)
+    for joint, low, high in zip(moving, robot.lower, robot.upper):
+        assert (joint.limit.lower, joint.limit.upper) == (low, high)
+    rng = np.random.default_rng(11)
+    for _ in range(10):
+        q = robot.random(rng)
+        urdf.update_cfg(dict(zip(robot.joint_names, q)))
+        np.testing.assert_allclose(urdf.get_transform('tool', 'world'), robot.fk(q), atol=1e-9)
+        frames = robot.frames(q)
+        for i in range(robot.dof + 1):
+            np.testing.assert_allclose(urdf.get_transform(f'link{i}', 'world'), frames[i],
+                                       atol=1e-9)
