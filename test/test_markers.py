@@ -1,0 +1,121 @@
+"""The marker geometry, as plain data: what the seed draws, where it belongs."""
+
+from dh_robot_sim import load_preset, PRESETS
+from dh_robot_sim.markers import cone_triangles, RobotScene
+import numpy as np
+import pytest
+
+
+def by_key(specs):
+    return {(s.ns, s.id): s for s in specs}
+
+
+@pytest.mark.parametrize('name', PRESETS)
+def test_every_marker_is_well_formed_and_stable(name):
+    robot = load_preset(name)
+    scene = RobotScene(robot, show_frames=True)
+    home = scene.markers(robot.home)
+    moved = scene.markers(robot.random(np.random.default_rng(2)))
+    assert [(s.ns, s.id, s.kind) for s in home] == [(s.ns, s.id, s.kind) for s in moved]
+    assert len({(s.ns, s.id) for s in home}) == len(home)
+    for spec in home + moved:
+        assert spec.ns
+        assert min(spec.scale) > 0 and spec.color[3] > 0
+        assert np.all(np.isfinite(spec.pose))
+        np.testing.assert_allclose(spec.pose[:3, :3] @ spec.pose[:3, :3].T, np.eye(3),
+                                   atol=1e-9)
+        if spec.points is not None:
+            assert np.all(np.isfinite(spec.points))
+
+
+def test_revolute_cylinders_lie_on_the_joint_axes():
+    for name in ('puma560', 'puma560_modified'):
+        robot = load_preset(name)
+        q = robot.random(np.random.default_rng(4))
+        frames = robot.frames(q)
+        specs = by_key(RobotScene(robot).markers(q))
+        for i in range(robot.dof):
+            axis_frame = frames[i] if robot.convention == 'standard' else frames[i + 1]
+            cylinder = specs[('joints', i)]
+            assert cylinder.kind == 'CYLINDER'
+            np.testing.assert_allclose(cylinder.pose[:3, 2], axis_frame[:3, 2], atol=1e-12)
+            np.testing.assert_allclose(cylinder.pose[:3, 3], axis_frame[:3, 3], atol=1e-12)
+
+
+def test_prismatic_joint_is_a_prism_on_its_rail():
+    robot = load_preset('stanford')
+    q = robot.home.copy()
+    q[2] = 0.9
+    frames = robot.frames(q)
+    specs = by_key(RobotScene(robot).markers(q))
+    prism, rail = specs[('joints', 2)], specs[('joints', robot.dof + 2)]
+    assert prism.kind == 'CUBE' and rail.kind == 'LINE_LIST'
+    # the carriage is at the end of the travel along z2, which is frame 3's origin here
+    np.testing.assert_allclose(prism.pose[:3, 2], frames[2][:3, 2], atol=1e-12)
+    ends = (rail.pose[:3, :3] @ rail.points.T).T + rail.pose[:3, 3]
+    np.testing.assert_allclose(np.linalg.norm(ends[1] - ends[0]), robot.upper[2] - robot.lower[2])
+    direction = (ends[1] - ends[0]) / np.linalg.norm(ends[1] - ends[0])
+    np.testing.assert_allclose(direction, frames[2][:3, 2], atol=1e-12)
+
+
+def test_links_join_consecutive_frame_origins():
+    robot = load_preset('example1')
+    q = robot.home
+    links = by_key(RobotScene(robot).markers(q))[('links', 0)]
+    origins = robot.frames(q)[:, :3, 3]
+    assert links.kind == 'LINE_LIST' and len(links.points) % 2 == 0
+    for k in range(robot.dof):
+        np.testing.assert_allclose(links.points[2 * k], origins[k])
+        np.testing.assert_allclose(links.points[2 * k + 1], origins[k + 1])
+
+
+def test_base_cone_is_green_closed_and_wound_outward():
+    triangles = cone_triangles(0.1, 0.2)
+    assert len(triangles) % 3 == 0
+    centroid = triangles.mean(axis=0)
+    for a, b, c in triangles.reshape(-1, 3, 3):
+        normal = np.cross(b - a, c - a)
+        assert np.dot(normal, (a + b + c) / 3 - centroid) > 0
+    robot = load_preset('puma560')
+    base = by_key(RobotScene(robot).markers(robot.home))[('base', 0)]
+    assert base.kind == 'TRIANGLE_LIST'
+    assert base.color[1] > 0.5 > max(base.color[0], base.color[2])
+
+
+def test_projection_marks_the_end_effector_and_its_shadows():
+    robot = load_preset('puma560')
+    q = np.radians([-60, 30, -10, -20, 90, -180])
+    scene = RobotScene(robot)
+    specs = by_key(scene.markers(q))
+    point = robot.fk(q)[:3, 3]
+    red = specs[('projection', 0)]
+    assert red.kind == 'SPHERE' and red.color[0] > 0.8 > red.color[1]
+    np.testing.assert_allclose(red.pose[:3, 3], point, atol=1e-12)
+    ground, back, side = (specs[('projection', k)].pose[:3, 3] for k in (1, 2, 3))
+    np.testing.assert_allclose(ground, [point[0], point[1], scene.ground_z])
+    np.testing.assert_allclose(back, [scene.room_min[0], point[1], point[2]])
+    np.testing.assert_allclose(side, [point[0], scene.room_max[1], point[2]])
+    reach = robot.reach
+    assert np.all(scene.room_max[:2] - scene.room_min[:2] >= 2 * reach)
+
+
+def test_gripper_follows_the_tool_and_readout_shows_n_o_a_p():
+    robot = load_preset('puma560')
+    q = np.radians([150, -45, 30, 45, 0, 90])
+    specs = by_key(RobotScene(robot).markers(q))
+    tool = robot.fk(q)
+    palm = specs[('end_effector', 0)]
+    np.testing.assert_allclose(palm.pose[:3, :3], tool[:3, :3], atol=1e-12)
+    assert {('end_effector', k) for k in range(3)} <= set(specs)
+    text = specs[('readout', 0)].text
+    assert text.splitlines()[3] == 'P: -0.303  0.348  0.107'
+    assert text.splitlines()[2].startswith('a: -0.224  0.129  0.966')
+
+
+def test_frames_and_readout_follow_the_options():
+    robot = load_preset('planar_3r')
+    plain = {s.ns for s in RobotScene(robot, show_frames=False, show_readout=False)
+             .markers(robot.home)}
+    assert 'frames' not in plain and 'readout' not in plain
+    full = RobotScene(robot, show_frames=True).markers(robot.home)
+    assert sum(s.ns == 'frames' for s in full) == robot.dof + 1
