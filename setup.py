@@ -34,6 +34,7 @@ setup(
         'console_scripts': [
             'dh_sim_node = dh_robot_sim.node:main',
             'dh_sim_fk = dh_robot_sim.cli:main',
+            'dh_sim_snapshot = dh_robot_sim.snapshot:main',
         ],
     },
 )

@@ -34,7 +34,7 @@ from .urdf import robot_to_urdf
 EXIT_USAGE = 2
 
 
-class _OneLineParser(argparse.ArgumentParser):
+class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are a single line and exit code 2."""
 
     def error(self, message):
@@ -113,7 +113,7 @@ def format_pose(robot, q, label):
 
 def main(argv=None):
     """Run dh_sim_fk; return the exit code (0, or 2 for bad input)."""
-    parser = _OneLineParser(prog='dh_sim_fk', description=__doc__.split('\n')[1])
+    parser = OneLineParser(prog='dh_sim_fk', description=__doc__.split('\n')[1])
     add_robot_arguments(parser)
     parser.add_argument('--urdf', action='store_true',
                         help="print the robot's URDF instead of the pose")
