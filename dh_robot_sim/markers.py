@@ -49,12 +49,15 @@ class MarkerSpec:
 
     kind: an RViz marker type name ('CYLINDER', 'CUBE', 'SPHERE', 'LINE_LIST',
     'TRIANGLE_LIST', 'TEXT_VIEW_FACING'); pose: 4x4 world <- marker; scale: (x, y, z) in
-    m; color: (r, g, b, a); points: K x 3 in the marker frame, or None; text: str or None.
+    m; color: (r, g, b, a); points: K x 3 in the marker frame, or None; text: str or None;
+    moving_points: True when the points change with q (otherwise only the pose does).
     """
 
-    __slots__ = ('ns', 'id', 'kind', 'pose', 'scale', 'color', 'points', 'text')
+    __slots__ = ('ns', 'id', 'kind', 'pose', 'scale', 'color', 'points', 'text',
+                 'moving_points')
 
-    def __init__(self, ns, marker_id, kind, pose, scale, color, points=None, text=None):
+    def __init__(self, ns, marker_id, kind, pose, scale, color, points=None, text=None,
+                 moving_points=False):
         self.ns = ns
         self.id = marker_id
         self.kind = kind
@@ -63,6 +66,7 @@ class MarkerSpec:
         self.color = color
         self.points = points
         self.text = text
+        self.moving_points = moving_points
 
     def __repr__(self):
         """Return ns/id and kind."""
@@ -201,7 +205,8 @@ class RobotScene:
         if robot.dof > 0 and not np.array_equal(tool, frames[-1]):
             link_points = np.vstack([link_points, origins[-1], tool[:3, 3]])
         specs.append(MarkerSpec('links', 0, 'LINE_LIST', IDENTITY,
-                                (self.link_width,) * 3, LINK_GREY, link_points))
+                                (self.link_width,) * 3, LINK_GREY, link_points,
+                                moving_points=True))
         specs.append(MarkerSpec('base', 0, 'TRIANGLE_LIST', robot.base, (1.0, 1.0, 1.0),
                                 GREEN, self.cone))
         g = self.gripper
@@ -220,7 +225,8 @@ class RobotScene:
                                     (0.035 * self.size,) * 3, DARK_RED))
         specs.append(MarkerSpec('projection', 4, 'LINE_LIST', IDENTITY,
                                 (0.004 * self.size,) * 3, DARK_RED,
-                                np.array([p for s in shadows for p in (point, s)])))
+                                np.array([p for s in shadows for p in (point, s)]),
+                                moving_points=True))
         specs.append(MarkerSpec('room', 0, 'LINE_LIST', IDENTITY, (0.003 * self.size,) * 3,
                                 ROOM_GREY, self.room_lines))
         if self.show_frames:

@@ -270,11 +270,11 @@ class DhSimNode(Node):
                              MultiArrayDimension(label='cols', size=4, stride=4)]
         matrix.data = transform.ravel().tolist()
         self._transform_pub.publish(matrix)
-        self._markers_dirty = True
 
     def _move_to(self, q):
         """Take configuration ``q`` (inside the limits) and publish the new state."""
         self.q = q
+        self._markers_dirty = True
         self._publish_state()
 
     def _on_command(self, message):
@@ -312,7 +312,7 @@ class DhSimNode(Node):
             markers = [delete_all] + self._marker_messages
         else:
             for message, spec in zip(self._marker_messages, specs):
-                self._update_marker(message, spec)
+                self._update_marker(message, spec, spec.moving_points)
             markers = self._marker_messages
         stamp = self.get_clock().now().to_msg()
         for marker in markers:
@@ -335,17 +335,17 @@ class DhSimNode(Node):
         if spec.ns == 'frames':
             marker.colors = [ColorRGBA(r=c[0], g=c[1], b=c[2], a=c[3])
                              for c in axis_point_colours()]
-        self._update_marker(marker, spec)
+        self._update_marker(marker, spec, spec.points is not None)
         return marker
 
     @staticmethod
-    def _update_marker(marker, spec):
-        """Copy the pose, points and text of ``spec`` into ``marker``."""
+    def _update_marker(marker, spec, with_points):
+        """Copy the pose and text of ``spec``, and its points ``with_points``, into ``marker``."""
         pose = marker.pose
         pose.position.x, pose.position.y, pose.position.z = spec.pose[:3, 3].tolist()
         pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = \
             matrix_to_quaternion(spec.pose[:3, :3]).tolist()
-        if spec.points is not None:
+        if with_points:
             marker.points = [Point(x=x, y=y, z=z) for x, y, z in spec.points.tolist()]
         if spec.text is not None:
             marker.text = spec.text

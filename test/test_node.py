@@ -231,6 +231,13 @@ def test_markers_are_latched_with_deleteall_first(sim):
     assert probe.spin_until(lambda: len(probe.markers) > count)
     moved = probe.markers[-1].markers
     assert [(m.ns, m.id) for m in moved] == [(m.ns, m.id) for m in first[1:]]
+    links = next(m for m in moved if m.ns == 'links')
+    origins = node.robot.frames(node.q)[:, :3, 3]
+    np.testing.assert_allclose([(p.x, p.y, p.z) for p in links.points[1::2]], origins[1:],
+                               atol=1e-12)
+    red = next(m for m in moved if m.ns == 'projection' and m.id == 0)
+    np.testing.assert_allclose([red.pose.position.x, red.pose.position.y, red.pose.position.z],
+                               node.robot.fk(node.q)[:3, 3], atol=1e-12)
 
 
 def test_bad_startup_table_raises_one_line(context):
