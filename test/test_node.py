@@ -3,6 +3,7 @@
 import io
 import math
 import os
+import time
 
 from dh_robot_sim import load_preset, PRESETS
 from dh_robot_sim.kinematics import quaternion_to_matrix
@@ -261,3 +262,19 @@ def test_params_file_through_rcl_gives_exactly_the_preset(preset):
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=ctx)
+
+
+def test_markers_refresh_when_idle_and_are_rate_limited_under_commands(sim):
+    node, probe = sim(preset='planar_3r', marker_rate=5.0)
+    assert probe.spin_until(lambda: probe.markers)
+    count = len(probe.markers)
+    probe.spin_for(2.5)
+    assert len(probe.markers) - count >= 2  # at least once a second with nothing moving
+    count, start = len(probe.markers), time.monotonic()
+    for k in range(100):
+        probe.send(['joint1'], [0.01 * k])
+        probe.spin_for(0.01)
+    elapsed = time.monotonic() - start
+    assert probe.spin_until(lambda: probe.states[-1].position[0] == pytest.approx(0.99))
+    published = len(probe.markers) - count
+    assert 1 <= published <= 5.0 * elapsed + 2  # a timer at marker_rate, not one per command
