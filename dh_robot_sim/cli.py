@@ -28,6 +28,7 @@ import sys
 
 import numpy as np
 
+from .commands import interpret_command
 from .presets import load_preset, PRESETS, read_parameter_file, robot_from_parameters
 from .urdf import robot_to_urdf
 
@@ -83,17 +84,20 @@ def robot_and_configuration(args):
     return robot, q, label
 
 
-def limit_warnings(robot, q):
-    """Return one line per joint of ``q`` outside its limits, naming it and the excess."""
+def clamp_with_warnings(robot, q):
+    """
+    Return (q inside the limits, warning lines), by the node's own joint_commands rules.
+
+    One line per clamped joint, naming it, its value, its limits and the excess.
+    """
+    outcome = interpret_command(robot, robot.home, [], q)
     lines = []
-    for i, value in enumerate(q):
+    for i, excess in outcome.clamped:
         unit = 'rad' if robot.is_revolute[i] else 'm'
-        if value < robot.lower[i] or value > robot.upper[i]:
-            bound = robot.lower[i] if value < robot.lower[i] else robot.upper[i]
-            lines.append(f'warning: {robot.joint_names[i]} = {value:.6g} {unit} is outside '
-                         f'[{robot.lower[i]:.6g}, {robot.upper[i]:.6g}] by '
-                         f'{abs(value - bound):.6g} {unit}; clamped')
-    return lines
+        lines.append(f'warning: {robot.joint_names[i]} = {q[i]:.6g} {unit} is outside '
+                     f'[{robot.lower[i]:.6g}, {robot.upper[i]:.6g}] by '
+                     f'{abs(excess):.6g} {unit}; clamped')
+    return outcome.q, lines
 
 
 def format_pose(robot, q, label):
@@ -126,9 +130,10 @@ def main(argv=None):
     if args.urdf:
         sys.stdout.write(robot_to_urdf(robot))
         return 0
-    for line in limit_warnings(robot, q):
+    q, warnings = clamp_with_warnings(robot, q)
+    for line in warnings:
         print(line, file=sys.stderr)
-    print(format_pose(robot, robot.clamp(q), label))
+    print(format_pose(robot, q, label))
     return 0
 
 

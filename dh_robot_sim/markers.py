@@ -39,6 +39,7 @@ GRIPPER_GREY = (0.25, 0.25, 0.28, 1.0)
 ROOM_GREY = (0.55, 0.55, 0.55, 0.5)
 TEXT_WHITE = (1.0, 1.0, 1.0, 1.0)
 AXIS_COLOURS = ((1.0, 0.0, 0.0, 1.0), (0.0, 0.8, 0.0, 1.0), (0.0, 0.0, 1.0, 1.0))
+AXIS_POINT_COLOURS = tuple(c for c in AXIS_COLOURS for _ in range(2))  # x, y, z line pairs
 CONE_SEGMENTS = 24
 IDENTITY = np.eye(4)
 
@@ -50,14 +51,15 @@ class MarkerSpec:
     kind: an RViz marker type name ('CYLINDER', 'CUBE', 'SPHERE', 'LINE_LIST',
     'TRIANGLE_LIST', 'TEXT_VIEW_FACING'); pose: 4x4 world <- marker; scale: (x, y, z) in
     m; color: (r, g, b, a); points: K x 3 in the marker frame, or None; text: str or None;
-    moving_points: True when the points change with q (otherwise only the pose does).
+    moving_points: True when the points change with q (otherwise only the pose does);
+    colors: one (r, g, b, a) per point, or None for ``color`` throughout.
     """
 
     __slots__ = ('ns', 'id', 'kind', 'pose', 'scale', 'color', 'points', 'text',
-                 'moving_points')
+                 'moving_points', 'colors')
 
     def __init__(self, ns, marker_id, kind, pose, scale, color, points=None, text=None,
-                 moving_points=False):
+                 moving_points=False, colors=None):
         self.ns = ns
         self.id = marker_id
         self.kind = kind
@@ -67,6 +69,7 @@ class MarkerSpec:
         self.points = points
         self.text = text
         self.moving_points = moving_points
+        self.colors = colors
 
     def __repr__(self):
         """Return ns/id and kind."""
@@ -236,18 +239,13 @@ class RobotScene:
             for k, frame in enumerate(frames):
                 specs.append(MarkerSpec('frames', k, 'LINE_LIST', frame,
                                         (0.006 * self.size,) * 3, AXIS_COLOURS[0],
-                                        axis_points))
+                                        axis_points, colors=AXIS_POINT_COLOURS))
         if self.show_readout:
             corner = np.array([self.room_min[0], self.room_max[1], self.room_max[2]])
             specs.append(MarkerSpec('readout', 0, 'TEXT_VIEW_FACING', _at(corner),
                                     (0.045 * self.size,) * 3, TEXT_WHITE,
                                     text=readout_text(tool)))
         return specs
-
-
-def axis_point_colours():
-    """Return the per-point colours of a frame's axes LINE_LIST: x red, y green, z blue."""
-    return [c for c in AXIS_COLOURS for _ in range(2)]
 
 
 __all__ = ['MarkerSpec', 'RobotScene', 'cone_triangles', 'readout_text']

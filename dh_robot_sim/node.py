@@ -40,7 +40,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from .commands import CommandRefused, interpret_command
 from .kinematics import matrix_to_quaternion
-from .markers import axis_point_colours, RobotScene
+from .markers import RobotScene
 from .presets import (POSE_PARAMETERS, preset_parameters, robot_from_parameters,
                       ROBOT_PARAMETERS, to_radians)
 from .urdf import robot_to_urdf
@@ -174,19 +174,13 @@ class DhSimNode(Node):
             if problem:
                 raise ValueError(problem)
         if len(self.get_parameter('joint_types').value) == 0:
-            self._fill_table(self.get_parameter('preset').value)
+            self._fill_table(to_radians(preset_parameters(self.get_parameter('preset').value)))
         else:
             self._normalise_numbers()
 
-    def _fill_table(self, preset):
-        """Set the table, convention, base and tool parameters to the preset's values."""
-        values = to_radians(preset_parameters(preset))
-        empty = {name: [] if name in _STRING_ARRAYS else [0.0, 0.0, 0.0]
-                 for name in ROBOT_PARAMETERS}
-        updates = [Parameter(name, value=values.get(name, empty[name]))
-                   for name in ROBOT_PARAMETERS if name != 'convention']
-        updates.append(Parameter('convention', value=values.get('convention', 'standard')))
-        self.set_parameters(updates)
+    def _fill_table(self, values):
+        """Set the robot parameters to ``values``, a preset as returned by to_radians."""
+        self.set_parameters([Parameter(name, value=values[name]) for name in ROBOT_PARAMETERS])
 
     def _normalise_numbers(self):
         """Rewrite integer-list parameters as float lists, so param get shows doubles."""
@@ -212,15 +206,15 @@ class DhSimNode(Node):
                 return SetParametersResult(successful=False, reason=problem)
             if parameter.name == 'preset':
                 try:
-                    to_radians(preset_parameters(parameter.value))
+                    values = to_radians(preset_parameters(parameter.value))
                 except ValueError as error:
                     return SetParametersResult(successful=False, reason=str(error))
-                self._schedule_preset(parameter.value)
+                self._schedule_preset(values)
         return SetParametersResult(successful=True)
 
-    def _schedule_preset(self, preset):
-        """Fill the table from ``preset`` once this parameter callback has returned."""
-        self._pending_preset = preset
+    def _schedule_preset(self, values):
+        """Fill the table with a loaded preset once this parameter callback has returned."""
+        self._pending_preset = values
         if self._preset_timer is None:
             self._preset_timer = self.create_timer(0.0, self._apply_pending_preset)
 
@@ -229,9 +223,9 @@ class DhSimNode(Node):
         if self._preset_timer is not None:
             self.destroy_timer(self._preset_timer)
             self._preset_timer = None
-        preset, self._pending_preset = self._pending_preset, None
-        if preset is not None:
-            self._fill_table(preset)
+        values, self._pending_preset = self._pending_preset, None
+        if values is not None:
+            self._fill_table(values)
 
     # ------------------------------------------------------------------ robot and state
     def _install(self, robot):
@@ -332,9 +326,8 @@ class DhSimNode(Node):
         marker.scale.x, marker.scale.y, marker.scale.z = spec.scale
         marker.color = ColorRGBA(r=spec.color[0], g=spec.color[1], b=spec.color[2],
                                  a=spec.color[3])
-        if spec.ns == 'frames':
-            marker.colors = [ColorRGBA(r=c[0], g=c[1], b=c[2], a=c[3])
-                             for c in axis_point_colours()]
+        if spec.colors is not None:
+            marker.colors = [ColorRGBA(r=c[0], g=c[1], b=c[2], a=c[3]) for c in spec.colors]
         self._update_marker(marker, spec, spec.points is not None)
         return marker
 

@@ -24,9 +24,8 @@ projections, and the n/o/a/P table beside the 3D view.
 
 import sys
 
-import numpy as np
-
-from .cli import add_robot_arguments, EXIT_USAGE, OneLineParser, robot_and_configuration
+from .cli import (add_robot_arguments, clamp_with_warnings, EXIT_USAGE, OneLineParser,
+                  robot_and_configuration)
 from .markers import readout_text, RobotScene
 
 DPI = 100
@@ -51,7 +50,7 @@ def render(robot, q, output, width=960, height=640, azimuth=-60.0, elevation=25.
                                                               (0.9, 0.9, 0.92, 0.5),
                                                               (0.9, 0.9, 0.92, 0.5)]))
     for spec in specs:
-        _draw(axes, spec, Poly3DCollection, scene)
+        _draw(axes, spec, Poly3DCollection)
     axes.set_xlim(x0, x1)
     axes.set_ylim(y0, y1)
     axes.set_zlim(z0, z1)
@@ -74,7 +73,7 @@ def _world_points(spec):
     return spec.points @ spec.pose[:3, :3].T + spec.pose[:3, 3]
 
 
-def _draw(axes, spec, polygons, scene):
+def _draw(axes, spec, polygons):
     """Draw one MarkerSpec on 3D ``axes``; the room grid is left to the shaded walls."""
     colour = spec.color[:3]
     if spec.ns == 'room':
@@ -110,8 +109,9 @@ def main(argv=None):
         parser.error('the picture must be at least 640 x 480')
     try:
         robot, q, label = robot_and_configuration(args)
-        if not np.all((q >= robot.lower) & (q <= robot.upper)):
-            raise ValueError('joint values outside the limits (see dh_sim_fk for which)')
+        q, warnings = clamp_with_warnings(robot, q)
+        for line in warnings:
+            print(line, file=sys.stderr)
         render(robot, q, args.output, args.width, args.height, args.azimuth, args.elevation,
                title=label)
     except (ValueError, OSError) as error:

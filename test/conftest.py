@@ -2,9 +2,21 @@
 
 import os
 
+import pytest
+
 os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')
+
+
+@pytest.fixture
+def context():
+    """Yield an initialised rclpy Context of the test's own, shut down after it."""
+    import rclpy
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
 
 
 def pytest_report_header(config):

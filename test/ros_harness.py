@@ -3,7 +3,6 @@
 import time
 
 from geometry_msgs.msg import PoseStamped
-import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -93,10 +92,3 @@ class Probe:
         """Destroy the probe node and its executor."""
         self.executor.shutdown()
         self.node.destroy_node()
-
-
-def new_context():
-    """Return an initialised rclpy Context of its own."""
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    return context

@@ -119,3 +119,7 @@ def test_frames_and_readout_follow_the_options():
     assert 'frames' not in plain and 'readout' not in plain
     full = RobotScene(robot, show_frames=True).markers(robot.home)
     assert sum(s.ns == 'frames' for s in full) == robot.dof + 1
+    for spec in (s for s in full if s.ns == 'frames'):
+        assert len(spec.colors) == len(spec.points) == 6
+        assert [c[:3] for c in spec.colors[::2]] == [(1.0, 0.0, 0.0), (0.0, 0.8, 0.0),
+                                                     (0.0, 0.0, 1.0)]

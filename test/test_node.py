@@ -12,18 +12,11 @@ import numpy as np
 import pytest
 import rclpy
 from rclpy.parameter import Parameter
-from ros_harness import new_context, Probe
+from ros_harness import Probe
 from visualization_msgs.msg import Marker
 import yourdfpy
 
 pytestmark = pytest.mark.ros
-
-
-@pytest.fixture
-def context():
-    ctx = new_context()
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 @pytest.fixture

@@ -8,8 +8,7 @@ from ament_index_python.packages import get_package_prefix
 from dh_robot_sim import load_preset
 import numpy as np
 import pytest
-import rclpy
-from ros_harness import new_context, Probe
+from ros_harness import Probe
 
 pytestmark = pytest.mark.ros
 EXECUTABLES = os.path.join(get_package_prefix('dh_robot_sim'), 'lib', 'dh_robot_sim')
@@ -54,13 +53,6 @@ def simulators():
         if simulator.process.poll() is None:
             simulator.process.kill()
             simulator.process.communicate()
-
-
-@pytest.fixture
-def context():
-    ctx = new_context()
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def test_commanded_over_dds_then_sigint_exits_0(simulators, context):

@@ -56,3 +56,11 @@ def test_console_script_and_bad_input(tmp_path):
     result = subprocess.run([SNAPSHOT, '--preset', 'puma560', '--deg', '1'],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_out_of_limit_values_are_clamped_as_by_the_node(tmp_path):
+    result = subprocess.run([SNAPSHOT, '--preset', 'scara', '--deg', '0', '0', '0.5', '0',
+                             '--output', str(tmp_path / 'scara.png')],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert 'joint3 = 0.5 m is outside [0, 0.21] by 0.29 m; clamped' in result.stderr
