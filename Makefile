@@ -17,7 +17,7 @@ SOURCES := $(shell find dh_robot_sim config launch resource -type f -not -name '
 ENV := source $(VENV)/bin/activate && source install/setup.bash
 PYTEST_ARGS ?=
 
-.PHONY: test run build venv bench clean lint
+.PHONY: test run build venv bench clean lint pictures
 
 venv: $(STAMP)
 
@@ -44,6 +44,16 @@ run: build
 
 bench: build
 	$(ENV) && for script in bench/*.py; do python "$$script" || exit 1; done
+
+# The README's pictures, made with dh_sim_snapshot itself.
+SEED_PRESETS := default puma560 example1 example2 example3
+SNAPSHOT := install/dh_robot_sim/lib/dh_robot_sim/dh_sim_snapshot --width 800 --height 520
+pictures: build
+	mkdir -p doc/images
+	$(ENV) && for preset in $(SEED_PRESETS); do \
+		$(SNAPSHOT) --preset $$preset --output doc/images/$$preset.png; done
+	$(ENV) && $(SNAPSHOT) --preset puma560 --deg -60 30 -10 -20 90 -180 --workspace \
+		--seed 560 --output doc/images/puma560_workspace.png
 
 clean:
 	rm -rf build install log .venv

@@ -46,7 +46,7 @@ class OneLineParser(argparse.ArgumentParser):
 def add_robot_arguments(parser):
     """Add --preset / --params-file and --deg / --rad (joint values) to ``parser``."""
     source = parser.add_mutually_exclusive_group()
-    source.add_argument('--preset', default='default',
+    source.add_argument('--preset',
                         help=f"preset name ({', '.join(PRESETS)}) or preset YAML path "
                              '(default: default)')
     source.add_argument('--params-file', metavar='FILE',
@@ -69,8 +69,8 @@ def robot_and_configuration(args):
         robot = robot_from_parameters(read_parameter_file(args.params_file))
         label = args.params_file
     else:
-        robot = load_preset(args.preset)
-        label = args.preset
+        label = args.preset or 'default'
+        robot = load_preset(label)
     given = args.deg if args.deg is not None else args.rad
     if given is None:
         return robot, robot.home.copy(), label

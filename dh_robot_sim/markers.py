@@ -78,9 +78,9 @@ class MarkerSpec:
 
 def readout_text(transform):
     """Return the seed's n, o, a, P panel of a 4x4 pose, 3 decimals, one vector a line."""
-    return '\n'.join(
-        f'{name}: {transform[0, k]: .3f} {transform[1, k]: .3f} {transform[2, k]: .3f}'
-        for k, name in enumerate(('n', 'o', 'a', 'P')))
+    shown = np.round(transform[:3, :], 3) + 0.0  # + 0.0 turns -0.000 into 0.000
+    return '\n'.join(f'{name}: {shown[0, k]: .3f} {shown[1, k]: .3f} {shown[2, k]: .3f}'
+                     for k, name in enumerate(('n', 'o', 'a', 'P')))
 
 
 def _translated(transform, offset):

@@ -44,6 +44,7 @@ from .markers import RobotScene
 from .presets import (POSE_PARAMETERS, preset_parameters, robot_from_parameters,
                       ROBOT_PARAMETERS, to_radians)
 from .urdf import robot_to_urdf
+from .workspace import DEFAULT_SAMPLES, sample_workspace, workspace_spec
 
 NODE_NAME = 'dh_sim_node'
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -73,9 +74,11 @@ _DESCRIPTIONS = {
     'marker_rate': 'upper bound on robot_markers publishing (Hz)',
     'show_frames': 'draw x/y/z axes of every D-H frame in robot_markers',
     'show_readout': 'draw the n, o, a, P readout in robot_markers',
+    'workspace_samples': 'configurations sampled by ~/workspace (at least 1)',
 }
 _MARKER_TYPES = {name: getattr(Marker, name) for name in (
-    'CYLINDER', 'CUBE', 'SPHERE', 'LINE_LIST', 'TRIANGLE_LIST', 'TEXT_VIEW_FACING')}
+    'CYLINDER', 'CUBE', 'SPHERE', 'LINE_LIST', 'TRIANGLE_LIST', 'TEXT_VIEW_FACING',
+    'POINTS')}
 
 
 class StartupError(Exception):
@@ -103,6 +106,10 @@ def _parameter_error(name, value):
                 and math.isfinite(value) and value > 0:
             return None
         return f'{name} must be a positive number of Hz'
+    if name == 'workspace_samples':
+        if isinstance(value, int) and not isinstance(value, bool) and value >= 1:
+            return None
+        return 'workspace_samples must be an integer of at least 1'
     return None
 
 
@@ -136,11 +143,13 @@ class DhSimNode(Node):
                                                     'end_effector_transform', 10)
         self._marker_pub = self.create_publisher(MarkerArray, 'robot_markers', LATCHED)
         self._description_pub = self.create_publisher(String, 'robot_description', LATCHED)
+        self._workspace_pub = self.create_publisher(MarkerArray, 'workspace_markers', LATCHED)
+        self._workspace_shown = False
         self._command_sub = self.create_subscription(JointState, 'joint_commands',
                                                      self._on_command, 10)
         self._services = [self.create_service(Trigger, f'~/{name}', callback) for name, callback
                           in (('home', self._on_home), ('random', self._on_random),
-                              ('set', self._on_set))]
+                              ('set', self._on_set), ('workspace', self._on_workspace))]
         self.add_on_set_parameters_callback(self._on_parameters)
 
         self._install(robot)
@@ -169,7 +178,9 @@ class DhSimNode(Node):
                                                                 read_only=True, **dynamic))
         self.declare_parameter('show_frames', False, _descriptor('show_frames'))
         self.declare_parameter('show_readout', True, _descriptor('show_readout'))
-        for name in ROBOT_PARAMETERS + ('publish_rate', 'marker_rate'):
+        self.declare_parameter('workspace_samples', DEFAULT_SAMPLES,
+                               _descriptor('workspace_samples'))
+        for name in ROBOT_PARAMETERS + ('publish_rate', 'marker_rate', 'workspace_samples'):
             problem = _parameter_error(name, self.get_parameter(name).value)
             if problem:
                 raise ValueError(problem)
@@ -241,6 +252,9 @@ class DhSimNode(Node):
         self._description_pub.publish(String(data=urdf))
         self._publish_markers(rebuild=True)
         self._publish_state()
+        if self._workspace_shown:
+            self._workspace_pub.publish(MarkerArray(markers=[self._delete_all()]))
+            self._workspace_shown = False
 
     def _publish_state(self):
         """Publish joint_states, end_effector_pose and end_effector_transform for self.q."""
@@ -301,9 +315,7 @@ class DhSimNode(Node):
         specs = self._scene.markers(self.q)
         if rebuild or self._marker_messages is None:
             self._marker_messages = [self._marker_message(spec) for spec in specs]
-            delete_all = Marker(action=Marker.DELETEALL)
-            delete_all.header.frame_id = self._frame_id
-            markers = [delete_all] + self._marker_messages
+            markers = [self._delete_all()] + self._marker_messages
         else:
             for message, spec in zip(self._marker_messages, specs):
                 self._update_marker(message, spec, spec.moving_points)
@@ -314,6 +326,12 @@ class DhSimNode(Node):
         self._marker_pub.publish(MarkerArray(markers=markers))
         self._markers_dirty = False
         self._last_marker_time = time.monotonic()
+
+    def _delete_all(self):
+        """Return a DELETEALL Marker in frame_id."""
+        delete_all = Marker(action=Marker.DELETEALL)
+        delete_all.header.frame_id = self._frame_id
+        return delete_all
 
     def _marker_message(self, spec):
         """Return a new Marker message for a MarkerSpec."""
@@ -327,7 +345,8 @@ class DhSimNode(Node):
         marker.color = ColorRGBA(r=spec.color[0], g=spec.color[1], b=spec.color[2],
                                  a=spec.color[3])
         if spec.colors is not None:
-            marker.colors = [ColorRGBA(r=c[0], g=c[1], b=c[2], a=c[3]) for c in spec.colors]
+            marker.colors = [ColorRGBA(r=r, g=g, b=b, a=a)
+                             for r, g, b, a in np.asarray(spec.colors, dtype=float).tolist()]
         self._update_marker(marker, spec, spec.points is not None)
         return marker
 
@@ -373,6 +392,18 @@ class DhSimNode(Node):
         response.success = True
         response.message = f'set: {robot!r}, home {self._describe(self.q)}'
         self.get_logger().info(response.message)
+        return response
+
+    def _on_workspace(self, request, response):
+        """~/workspace: sample the reachable positions; publish them on workspace_markers."""
+        workspace = sample_workspace(self.robot, self.get_parameter('workspace_samples').value,
+                                     self._rng)
+        marker = self._marker_message(workspace_spec(workspace, self._scene.size))
+        marker.header.stamp = self.get_clock().now().to_msg()
+        self._workspace_pub.publish(MarkerArray(markers=[self._delete_all(), marker]))
+        self._workspace_shown = True
+        response.success = True
+        response.message = f'workspace: {workspace.describe()}'
         return response
 
     def _describe(self, q):

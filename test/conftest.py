@@ -19,6 +19,22 @@ def context():
     rclpy.try_shutdown(context=ctx)
 
 
+@pytest.fixture
+def simulators():
+    """Yield a starter of dh_sim_node subprocesses; any still running are killed after."""
+    from ros_harness import Simulator
+    started = []
+
+    def start(*ros_args):
+        simulator = Simulator(*ros_args)
+        started.append(simulator)
+        return simulator
+
+    yield start
+    for simulator in started:
+        simulator.kill()
+
+
 def pytest_report_header(config):
     """Show where dh_robot_sim is imported from and which ROS domain the run uses."""
     import dh_robot_sim

@@ -1,7 +1,11 @@
-"""A probe node beside the simulator: publishes commands, records what comes out."""
+"""A probe node beside the simulator, and the simulator as a subprocess of the test."""
 
+import os
+import signal
+import subprocess
 import time
 
+from ament_index_python.packages import get_package_prefix
 from geometry_msgs.msg import PoseStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -11,6 +15,7 @@ from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
+EXECUTABLES = os.path.join(get_package_prefix('dh_robot_sim'), 'lib', 'dh_robot_sim')
 # Deep enough that a DELETEALL followed at once by an update is not squeezed out.
 LATCHED = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -27,7 +32,7 @@ class Probe:
         for extra in extra_nodes:
             self.executor.add_node(extra)
         self.states, self.poses, self.transforms = [], [], []
-        self.markers, self.descriptions = [], []
+        self.markers, self.descriptions, self.workspaces = [], [], []
         prefix = namespace.rstrip('/') + '/' if namespace else ''
         self.prefix = prefix
         self.commands = self.node.create_publisher(JointState, prefix + 'joint_commands', 10)
@@ -41,6 +46,8 @@ class Probe:
                                       self.markers.append, LATCHED)
         self.node.create_subscription(String, prefix + 'robot_description',
                                       self.descriptions.append, LATCHED)
+        self.node.create_subscription(MarkerArray, prefix + 'workspace_markers',
+                                      self.workspaces.append, LATCHED)
         self._clients = {}
 
     def spin_until(self, condition, timeout=10.0):
@@ -92,3 +99,34 @@ class Probe:
         """Destroy the probe node and its executor."""
         self.executor.shutdown()
         self.node.destroy_node()
+
+
+def executable(name):
+    """Return the path of an installed console script, as ros2 run finds it."""
+    return os.path.join(EXECUTABLES, name)
+
+
+class Simulator:
+    """A dh_sim_node subprocess; stopped (and reaped) by the test that started it."""
+
+    def __init__(self, *ros_args):
+        self.process = subprocess.Popen(
+            [executable('dh_sim_node'), '--ros-args', *ros_args],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def stop(self, sig=signal.SIGINT, timeout=15.0):
+        """Send ``sig``; return (exit code, stderr)."""
+        if self.process.poll() is None:
+            self.process.send_signal(sig)
+        try:
+            _, err = self.process.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            _, err = self.process.communicate()
+        return self.process.returncode, err
+
+    def kill(self):
+        """End the process with SIGKILL if it still runs, and reap it."""
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.communicate()

@@ -1,7 +1,7 @@
 """The marker geometry, as plain data: what the seed draws, where it belongs."""
 
 from dh_robot_sim import load_preset, PRESETS
-from dh_robot_sim.markers import cone_triangles, RobotScene
+from dh_robot_sim.markers import cone_triangles, readout_text, RobotScene
 import numpy as np
 import pytest
 
@@ -110,6 +110,14 @@ def test_gripper_follows_the_tool_and_readout_shows_n_o_a_p():
     text = specs[('readout', 0)].text
     assert text.splitlines()[3] == 'P: -0.303  0.348  0.107'
     assert text.splitlines()[2].startswith('a: -0.224  0.129  0.966')
+
+
+def test_readout_never_shows_negative_zero():
+    # Corke's puma560 at home: n = (1, 0, 0) up to -1e-17 rounding noise.
+    robot = load_preset('puma560')
+    text = readout_text(robot.fk(robot.home))
+    assert '-0.000' not in text
+    assert text.splitlines()[0] == 'n:  1.000  0.000  0.000'
 
 
 def test_frames_and_readout_follow_the_options():

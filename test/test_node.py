@@ -3,6 +3,7 @@
 import io
 import math
 import os
+import re
 import time
 
 from dh_robot_sim import load_preset, PRESETS
@@ -271,3 +272,46 @@ def test_markers_refresh_when_idle_and_are_rate_limited_under_commands(sim):
     assert probe.spin_until(lambda: probe.states[-1].position[0] == pytest.approx(0.99))
     published = len(probe.markers) - count
     assert 1 <= published <= 5.0 * elapsed + 2  # a timer at marker_rate, not one per command
+
+
+def test_workspace_service_publishes_the_latched_cloud_and_its_box(sim, context):
+    node, probe = sim(preset='cylindrical', workspace_samples=3000)
+    answer = probe.call('workspace')
+    assert answer.success
+    assert answer.message.startswith('workspace: 3000 samples; bounding box (m): ')
+    box = {axis: (float(lo), float(hi)) for axis, lo, hi in re.findall(
+        r'([xyz]) \[(-?[\d.]+), (-?[\d.]+)\]', answer.message)}
+    # Spong's RPP arm reaches a hollow cylinder: radius 0.2..0.8 m, z 0.5..1.1 m.
+    assert box['x'] == pytest.approx((-0.8, 0.8), abs=0.03)
+    assert box['z'] == pytest.approx((0.5, 1.1), abs=0.02)
+    assert probe.spin_until(lambda: probe.workspaces)
+    delete_all, cloud = probe.workspaces[-1].markers
+    assert delete_all.action == Marker.DELETEALL
+    assert (cloud.ns, cloud.type, cloud.header.frame_id) == ('workspace', Marker.POINTS, 'world')
+    assert len(cloud.points) == len(cloud.colors) == 3000
+    assert min(cloud.scale.x, cloud.scale.y) > 0 and cloud.color.a > 0
+    points = np.array([(p.x, p.y, p.z) for p in cloud.points])
+    radius = np.hypot(points[:, 0], points[:, 1])
+    assert radius.min() >= 0.2 - 1e-9 and radius.max() <= 0.8 + 1e-9
+    assert (points[:, 2].min(), points[:, 2].max()) == pytest.approx(box['z'], abs=6e-4)
+
+    late = Probe(context, extra_nodes=[])
+    try:
+        assert late.spin_until(lambda: late.workspaces)
+        assert len(late.workspaces[-1].markers[1].points) == 3000
+    finally:
+        late.close()
+
+    assert probe.call('set').success
+    assert probe.spin_until(lambda: len(probe.workspaces[-1].markers) == 1)
+    assert probe.workspaces[-1].markers[0].action == Marker.DELETEALL
+
+
+@pytest.mark.parametrize('value', [0, -3, 2.5, 'many'])
+def test_bad_workspace_samples_are_refused(sim, value):
+    node, _ = sim()
+    result = node.set_parameters([Parameter('workspace_samples', value=value)])[0]
+    assert not result.successful
+    # rclpy itself refuses a value of another type, naming the expected INTEGER.
+    assert 'integer' in result.reason.lower()
+    assert node.get_parameter('workspace_samples').value == 20000

@@ -1,58 +1,14 @@
 """dh_sim_node as users run it: the colcon-installed executable, over DDS, and signals."""
 
-import os
 import signal
 import subprocess
 
-from ament_index_python.packages import get_package_prefix
 from dh_robot_sim import load_preset
 import numpy as np
 import pytest
-from ros_harness import Probe
+from ros_harness import executable, Probe
 
 pytestmark = pytest.mark.ros
-EXECUTABLES = os.path.join(get_package_prefix('dh_robot_sim'), 'lib', 'dh_robot_sim')
-
-
-def executable(name):
-    """Return the path of an installed console script, as ros2 run finds it."""
-    return os.path.join(EXECUTABLES, name)
-
-
-class Simulator:
-    """A dh_sim_node subprocess; stopped (and reaped) by the test that started it."""
-
-    def __init__(self, *ros_args):
-        self.process = subprocess.Popen(
-            [executable('dh_sim_node'), '--ros-args', *ros_args],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-    def stop(self, sig=signal.SIGINT, timeout=15.0):
-        """Send ``sig``; return (exit code, stderr)."""
-        if self.process.poll() is None:
-            self.process.send_signal(sig)
-        try:
-            _, err = self.process.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-            _, err = self.process.communicate()
-        return self.process.returncode, err
-
-
-@pytest.fixture
-def simulators():
-    started = []
-
-    def start(*ros_args):
-        simulator = Simulator(*ros_args)
-        started.append(simulator)
-        return simulator
-
-    yield start
-    for simulator in started:
-        if simulator.process.poll() is None:
-            simulator.process.kill()
-            simulator.process.communicate()
 
 
 def test_commanded_over_dds_then_sigint_exits_0(simulators, context):

@@ -1,17 +1,15 @@
 """dh_sim_snapshot: a PNG of the robot without RViz, checked as a picture."""
 
-import os
 import subprocess
 
-from ament_index_python.packages import get_package_prefix
 from dh_robot_sim import load_preset, PRESETS
 from dh_robot_sim.snapshot import render
 from matplotlib import image
 import numpy as np
 import pytest
+from ros_harness import executable, Probe
 
-SNAPSHOT = os.path.join(get_package_prefix('dh_robot_sim'), 'lib', 'dh_robot_sim',
-                        'dh_sim_snapshot')
+SNAPSHOT = executable('dh_sim_snapshot')
 
 
 def pixels(path):
@@ -28,6 +26,24 @@ def reddish(rgb):
     return int(np.sum((r > g + 0.3) & (r > b + 0.3)))
 
 
+def bright_red(rgb):
+    """Count pixels of the end-effector point's red (0.9, 0.05, 0.05), not its dark shadows."""
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    return int(np.sum((r > 0.8) & (g < 0.2) & (b < 0.2)))
+
+
+def changed(one, other):
+    """Return the fraction of pixels that differ visibly between two pictures."""
+    return float(np.mean(np.any(np.abs(one - other) > 0.1, axis=-1)))
+
+
+def scene_and_table(rgb):
+    """Return the picture without its title corner (the title says live or the preset)."""
+    height, width = rgb.shape[:2]
+    return np.concatenate([rgb[:, :int(0.7 * width)].ravel(),
+                           rgb[int(0.2 * height):, int(0.7 * width):].ravel()])
+
+
 @pytest.mark.parametrize('name', PRESETS)
 def test_every_preset_renders_with_base_and_end_effector(tmp_path, name):
     robot = load_preset(name)
@@ -36,6 +52,7 @@ def test_every_preset_renders_with_base_and_end_effector(tmp_path, name):
     assert rgb.std() > 0.05  # not blank
     assert greenish(rgb) > 50  # the green cone
     assert reddish(rgb) > 20  # the red end-effector point and its projections
+    assert bright_red(rgb) > 20  # the end-effector point itself, drawn on top
 
 
 def test_a_moved_robot_gives_a_different_picture(tmp_path):
@@ -43,7 +60,15 @@ def test_a_moved_robot_gives_a_different_picture(tmp_path):
     home = pixels(render(robot, robot.home, tmp_path / 'home.png'))
     moved = pixels(render(robot, np.radians([-60, 30, -10, -20, 90, -180]),
                           tmp_path / 'moved.png'))
-    assert np.mean(np.any(np.abs(home - moved) > 0.1, axis=-1)) > 0.001
+    assert changed(home, moved) > 0.001
+
+
+def test_workspace_is_drawn_under_the_robot(tmp_path):
+    robot = load_preset('scara')
+    plain = pixels(render(robot, robot.home, tmp_path / 'plain.png'))
+    cloud = pixels(render(robot, robot.home, tmp_path / 'cloud.png', workspace_samples=5000))
+    assert changed(plain, cloud) > 0.003
+    assert bright_red(cloud) > 20 and greenish(cloud) > 50
 
 
 def test_console_script_and_bad_input(tmp_path):
@@ -64,3 +89,49 @@ def test_out_of_limit_values_are_clamped_as_by_the_node(tmp_path):
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert 'joint3 = 0.5 m is outside [0, 0.21] by 0.29 m; clamped' in result.stderr
+
+
+def run_snapshot(*arguments):
+    return subprocess.run([SNAPSHOT, *arguments], capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.ros
+def test_live_snapshot_draws_what_the_running_node_publishes(simulators, context, tmp_path):
+    simulator = simulators('-p', 'preset:=puma560', '-p', 'workspace_samples:=3000')
+    robot = load_preset('puma560')
+    q = np.radians([-60, 30, -10, -20, 90, -180])
+    probe = Probe(context)
+    try:
+        probe.wait_for_subscriber(timeout=20.0)
+        probe.command_and_wait([], q)
+        result = run_snapshot('--live', '--output', str(tmp_path / 'live.png'))
+        assert result.returncode == 0, result.stderr
+        live = pixels(tmp_path / 'live.png')
+        result = run_snapshot('--live', '--workspace', '--output', str(tmp_path / 'ws.png'))
+        assert result.returncode == 0, result.stderr
+        with_workspace = pixels(tmp_path / 'ws.png')
+        assert probe.spin_until(lambda: probe.workspaces)
+        assert len(probe.workspaces[-1].markers[1].points) == 3000
+    finally:
+        probe.close()
+    code, err = simulator.stop()
+    assert code == 0, err
+    offline = pixels(render(robot, q, tmp_path / 'offline.png'))
+    at_home = pixels(render(robot, robot.home, tmp_path / 'home.png'))
+    # Drawn from the messages, the live picture is the offline one of the same robot and q.
+    assert changed(scene_and_table(live), scene_and_table(offline)) < 0.002
+    assert changed(scene_and_table(live), scene_and_table(at_home)) > 0.005
+    assert bright_red(live) > 20 and greenish(live) > 50
+    assert changed(live, with_workspace) > 0.01
+
+
+def test_live_snapshot_with_no_node_or_with_a_robot_gives_one_line(tmp_path):
+    result = run_snapshot('--live', '--namespace', '/nobody_here', '--timeout', '1',
+                          '--output', str(tmp_path / 'none.png'))
+    assert result.returncode == 1
+    assert result.stderr.strip().splitlines() == [
+        'dh_sim_snapshot: error: nothing from /nobody_here/robot_markers within 1 s; '
+        'is dh_sim_node running in this namespace and domain?']
+    result = run_snapshot('--live', '--preset', 'puma560')
+    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
+    assert '--live draws the running robot' in result.stderr

@@ -1,0 +1,96 @@
+# Copyright 2026 dh_robot_sim contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The reachable workspace: end-effector positions of joint configurations sampled in the limits.
+
+The seed's first promise was help in "determining a suitable workspace". A Workspace is a
+cloud of tool positions in the world frame (m), drawn with ``fk_batch`` from configurations
+uniform inside the joint limits, and shown as one POINTS marker coloured by height.
+Never imports rclpy.
+"""
+
+import numpy as np
+
+from .markers import IDENTITY, MarkerSpec
+
+DEFAULT_SAMPLES = 20000
+LOW_COLOUR = np.array([0.15, 0.25, 0.85, 0.8])
+MID_COLOUR = np.array([0.1, 0.75, 0.35, 0.8])
+HIGH_COLOUR = np.array([0.95, 0.35, 0.1, 0.8])
+
+
+class Workspace:
+    """
+    Sampled tool positions of a robot.
+
+    points: N x 3 in the world frame (m); lower / upper: the bounding box corners (3,).
+    """
+
+    __slots__ = ('points', 'lower', 'upper')
+
+    def __init__(self, points):
+        self.points = points
+        self.lower = points.min(axis=0)
+        self.upper = points.max(axis=0)
+
+    def __len__(self):
+        """Return the number of samples."""
+        return len(self.points)
+
+    def describe(self):
+        """Return the sample count and the bounding box as one line, in meters."""
+        box = ', '.join(f'{axis} [{lo:.3f}, {hi:.3f}]'
+                        for axis, lo, hi in zip('xyz', self.lower, self.upper))
+        return f'{len(self)} samples; bounding box (m): {box}'
+
+
+def sample_workspace(robot, samples=DEFAULT_SAMPLES, rng=None):
+    """
+    Return the Workspace of ``samples`` configurations drawn uniformly inside the limits.
+
+    ``rng`` is a numpy Generator (a fresh one when None). ValueError unless samples >= 1.
+    """
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
+        raise ValueError(f'workspace samples must be a whole number >= 1, got {samples!r}')
+    rng = np.random.default_rng() if rng is None else rng
+    configurations = rng.uniform(robot.lower, robot.upper, size=(int(samples), robot.dof))
+    return Workspace(robot.fk_batch(configurations)[:, :3, 3].copy())
+
+
+def height_colours(z):
+    """
+    Return one (r, g, b, a) row per height in ``z``: blue at the lowest, green, red at the top.
+
+    A flat cloud (all heights equal) is green throughout.
+    """
+    z = np.asarray(z, dtype=float)
+    span = z.max() - z.min() if len(z) else 0.0
+    t = (z - z.min()) / span if span > 0 else np.full(len(z), 0.5)
+    lower_half = np.clip(2.0 * t, 0.0, 1.0)[:, None]
+    upper_half = np.clip(2.0 * t - 1.0, 0.0, 1.0)[:, None]
+    return np.where(t[:, None] <= 0.5,
+                    LOW_COLOUR + lower_half * (MID_COLOUR - LOW_COLOUR),
+                    MID_COLOUR + upper_half * (HIGH_COLOUR - MID_COLOUR))
+
+
+def workspace_spec(workspace, size):
+    """Return the workspace as one POINTS MarkerSpec (ns 'workspace'), dot size from ``size``."""
+    dot = 0.008 * size
+    return MarkerSpec('workspace', 0, 'POINTS', IDENTITY, (dot, dot, dot), tuple(MID_COLOUR),
+                      workspace.points, colors=height_colours(workspace.points[:, 2]))
+
+
+__all__ = ['DEFAULT_SAMPLES', 'Workspace', 'height_colours', 'sample_workspace',
+           'workspace_spec']
