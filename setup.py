@@ -26,10 +26,10 @@ setup(
     description='A generic D-H robot simulator node for ROS 2.',
     license='Apache-2.0',
     extras_require={
-        'test': ['pytest', 'hypothesis', 'yourdfpy', 'matplotlib'],
+        'test': ['pytest', 'hypothesis', 'yourdfpy', 'matplotlib', 'scipy'],
         'snapshot': ['matplotlib'],
     },
-    tests_require=['pytest', 'hypothesis', 'yourdfpy', 'matplotlib'],
+    tests_require=['pytest', 'hypothesis', 'yourdfpy', 'matplotlib', 'scipy'],
     entry_points={
         'console_scripts': [
             'dh_sim_node = dh_robot_sim.node:main',

@@ -26,6 +26,8 @@ import numpy as np
 STANDARD = 'standard'
 MODIFIED = 'modified'
 CONVENTIONS = (STANDARD, MODIFIED)
+_IDENTITY_3 = np.eye(3)
+_BOTTOM_ROW = np.array([0.0, 0.0, 0.0, 1.0])
 
 
 def rot_x(angle):
@@ -130,6 +132,31 @@ def quaternion_to_matrix(quaternion):
     ])
 
 
+def rotation_vector(rotation):
+    """
+    Return the rotation vector (axis times angle, rad) of a 3x3 rotation: its matrix log.
+
+    The angle is in [0, pi]; near pi, where the axis sign is arbitrary, the axis comes from
+    the largest diagonal element, so the result is accurate for every rotation.
+    """
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = np.asarray(rotation, dtype=float).tolist()
+    skew = (r21 - r12, r02 - r20, r10 - r01)
+    cosine = 0.5 * (r00 + r11 + r22 - 1.0)
+    sine = 0.5 * math.sqrt(skew[0] * skew[0] + skew[1] * skew[1] + skew[2] * skew[2])
+    if sine > 1e-6 or cosine > 0.0:
+        scale = 0.5 if sine < 1e-12 else 0.5 * math.atan2(sine, cosine) / sine
+        return np.array(skew) * scale
+    angle = math.atan2(sine, cosine)
+    r = np.array(((r00, r01, r02), (r10, r11, r12), (r20, r21, r22)))
+    k = int(np.argmax(np.diag(r)))
+    axis = (r[:, k] + r[k, :]) * 0.5
+    axis[k] = r[k, k] + 1.0
+    axis /= np.linalg.norm(axis)
+    if axis @ np.array(skew) < 0.0:
+        axis = -axis
+    return axis * angle
+
+
 def dh_transform(theta, d, a, alpha, convention=STANDARD):
     """
     Return the 4x4 link transform A from frame i-1 to frame i.
@@ -159,6 +186,6 @@ def is_rigid_transform(transform, tolerance=1e-6):
     if t.shape != (4, 4) or not np.all(np.isfinite(t)):
         return False
     rotation = t[:3, :3]
-    return (np.allclose(rotation @ rotation.T, np.eye(3), atol=tolerance)
-            and abs(np.linalg.det(rotation) - 1.0) < tolerance
-            and np.allclose(t[3], (0.0, 0.0, 0.0, 1.0), atol=tolerance))
+    return bool(np.abs(rotation @ rotation.T - _IDENTITY_3).max() <= tolerance
+                and abs(np.linalg.det(rotation) - 1.0) < tolerance
+                and np.abs(t[3] - _BOTTOM_ROW).max() <= tolerance)

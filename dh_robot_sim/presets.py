@@ -54,7 +54,7 @@ def preset_directory():
     try:
         from ament_index_python.packages import get_package_share_directory
         candidates.append(os.path.join(get_package_share_directory(_PACKAGE), 'config', 'robots'))
-    except (ImportError, LookupError):  # no ament index, or the package is not in it
+    except (ImportError, LookupError, OSError):  # no ament index, or the package not in it
         pass
     here = os.path.dirname(os.path.abspath(__file__))
     # <prefix>/lib/python3.X/site-packages/dh_robot_sim -> <prefix>/share/dh_robot_sim

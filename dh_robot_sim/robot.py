@@ -25,6 +25,7 @@ from math import cos, sin
 
 import numpy as np
 
+from .ik import SeedTable, solve_ik
 from .kinematics import CONVENTIONS, is_rigid_transform, MODIFIED, STANDARD
 
 REVOLUTE = 'revolute'
@@ -160,6 +161,7 @@ class Robot:
              math.cos(self._alpha[i]), math.sin(self._alpha[i]))
             for i in range(dof))
         self._base_rows = tuple(tuple(float(v) for v in row) for row in self._base[:3])
+        self._ik_seeds = None
 
     # ----------------------------------------------------------------------- description
     @property
@@ -353,6 +355,74 @@ class Robot:
         out[:, :3, :] = np.array(record).reshape(-1, 4, 3).transpose(0, 2, 1)
         out[:, 3, 3] = 1.0
         return out
+
+    def _pose_and_jacobian(self, q):
+        """
+        Return (T, J) at ``q``, a list of floats (rad / m).
+
+        T is the tool pose world <- tool (4x4); J the 6 x dof geometric Jacobian in the
+        world frame, rows (vx, vy, vz, wx, wy, wz).
+
+        Plain floats throughout, like ``_chain``: for a handful of joints this is several
+        times faster than numpy's per-call overhead.
+        """
+        record = []
+        frame_n = self._chain(q, record)
+        tool = frame_n if self._tool_is_identity else frame_n @ self._tool
+        e0, e1, e2 = tool[0, 3], tool[1, 3], tool[2, 3]
+        axes = record[:-1] if self._convention == STANDARD else record[1:]
+        columns = []
+        for (revolute, *_), (_, _, _, _, _, _, z0, z1, z2, o0, o1, o2) in zip(self._links, axes):
+            if revolute:
+                r0, r1, r2 = e0 - o0, e1 - o1, e2 - o2
+                columns.append((z1 * r2 - z2 * r1, z2 * r0 - z0 * r2, z0 * r1 - z1 * r0,
+                                z0, z1, z2))
+            else:
+                columns.append((z0, z1, z2, 0.0, 0.0, 0.0))
+        return tool, np.array(columns).T
+
+    def jacobian(self, q):
+        """
+        Return the 6 x dof geometric Jacobian at ``q`` in the world frame.
+
+        Column i maps joint i's rate (rad/s or m/s) to the tool's linear velocity (m/s,
+        rows 0-2) and angular velocity (rad/s, rows 3-5), both in the world frame, the
+        linear one of the tool point. Corke's ``jacob0``.
+        """
+        return self._pose_and_jacobian(self._as_configuration(q).tolist())[1]
+
+    def manipulability(self, q, axes=None):
+        """
+        Return Yoshikawa's manipulability at ``q``: sqrt(det(J J^T)), 0 at a singularity.
+
+        J is the world Jacobian, or its rows for ``axes``: 'all' (the default for six or
+        more joints), 'translation' (the default for fewer, the task their IK solves) or
+        'rotation'. With fewer joints than rows, sqrt(det(J^T J)). Either way it is the
+        product of J's singular values; a planar two-link arm gives a1 a2 |sin q2|.
+        """
+        if axes is None:
+            axes = 'all' if self.dof >= 6 else 'translation'
+        rows = {'all': slice(0, 6), 'translation': slice(0, 3), 'rotation': slice(3, 6)}
+        if axes not in rows:
+            raise ValueError(f"manipulability: axes must be 'all', 'translation' or "
+                             f"'rotation', got {axes!r}")
+        jacobian = self.jacobian(q)[rows[axes]]
+        return float(np.prod(np.linalg.svd(jacobian, compute_uv=False)))
+
+    def ik(self, target, q0=None, position_only=None, **options):
+        """
+        Return an IKResult: a configuration inside the limits whose tool pose is ``target``.
+
+        ``target``: a 4x4 world <- tool pose; ``q0``: the first guess; after it (or without
+        it) the search starts from the configurations, sampled once per robot, whose poses
+        are nearest the target;
+        ``position_only`` (default: fewer than six joints) matches the position alone.
+        ``options``: see ik.solve_ik. Never raises for an unreachable target: the result
+        then has success False and the best configuration found.
+        """
+        if self._ik_seeds is None:
+            self._ik_seeds = SeedTable(self)
+        return solve_ik(self, target, q0, position_only, seeds=self._ik_seeds, **options)
 
     def fk_batch(self, configurations):
         """

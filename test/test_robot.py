@@ -8,6 +8,7 @@ from hypothesis import given, settings, strategies as st
 from hypothesis.extra import numpy as hnp
 import numpy as np
 import pytest
+from strategies import robots
 
 DEG = np.pi / 180.0
 
@@ -156,32 +157,6 @@ def test_wrong_configuration_shape_is_refused():
 
 
 # ----------------------------------------------------------------------------- properties
-finite = st.floats(-3.0, 3.0, allow_nan=False)
-
-
-@st.composite
-def robots(draw, max_dof=8):
-    dof = draw(st.integers(1, max_dof))
-    types = draw(st.lists(st.sampled_from(['revolute', 'prismatic']), min_size=dof,
-                          max_size=dof))
-    lows = draw(st.lists(st.floats(-3.0, 0.0), min_size=dof, max_size=dof))
-    spans = draw(st.lists(st.floats(0.0, 3.0), min_size=dof, max_size=dof))
-    fraction = draw(st.lists(st.floats(0.0, 1.0), min_size=dof, max_size=dof))
-    home = [lo + f * s for lo, f, s in zip(lows, fraction, spans)]
-    theta = draw(st.lists(finite, min_size=dof, max_size=dof))
-    d = draw(st.lists(finite, min_size=dof, max_size=dof))
-    theta = [h if t == 'revolute' else v for h, t, v in zip(home, types, theta)]
-    d = [h if t == 'prismatic' else v for h, t, v in zip(home, types, d)]
-    return Robot(types, theta, d, draw(st.lists(finite, min_size=dof, max_size=dof)),
-                 draw(st.lists(finite, min_size=dof, max_size=dof)),
-                 lows, [lo + s for lo, s in zip(lows, spans)],
-                 convention=draw(st.sampled_from(['standard', 'modified'])),
-                 base=xyz_rpy_to_transform(draw(hnp.arrays(float, 3, elements=finite)),
-                                           draw(hnp.arrays(float, 3, elements=finite))),
-                 tool=xyz_rpy_to_transform(draw(hnp.arrays(float, 3, elements=finite)),
-                                           draw(hnp.arrays(float, 3, elements=finite))))
-
-
 @settings(max_examples=60, deadline=None)
 @given(robots(), st.integers(1, 12), st.integers(0, 2 ** 32 - 1))
 def test_fk_batch_equals_fk_row_by_row(robot, n, seed):

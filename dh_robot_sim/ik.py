@@ -1,0 +1,211 @@
+# Copyright 2026 dh_robot_sim contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Inverse kinematics: Levenberg-Marquardt on the world Jacobian, inside the joint limits.
+
+Each attempt is damped least squares with an adaptive damping: a step that lowers the
+pose error is taken and the damping shrinks (towards Gauss-Newton, so the last steps
+converge quadratically to an exact pose); a step that does not is refused and the
+damping grows (towards gradient descent). Every step is projected into the limits, a
+revolute joint first by a whole turn when that brings it inside. When an attempt stalls,
+the next starts from a configuration drawn uniformly inside the limits. Never imports rclpy.
+"""
+
+import math
+
+import numpy as np
+
+from .kinematics import is_rigid_transform, rotation_vector
+
+TOLERANCE = 1e-11
+MAX_ITERATIONS = 30
+RESTARTS = 60
+SEED = 0
+SEED_SAMPLES = 2000
+SEED_ATTEMPTS = 8
+_DAMPING_START = 1e-3
+_DAMPING_MIN = 1e-12
+_DAMPING_MAX = 1e8
+_TWO_PI = 2.0 * math.pi
+_STALL_WINDOW = 5
+_STALL_RATIO = 0.5
+
+
+class IKResult:
+    """
+    The outcome of an IK solve.
+
+    q: the configuration found (rad / m), always inside the limits; success: whether its
+    pose matches the target within the tolerance; position_error: distance from the target
+    position (m); orientation_error: angle from the target orientation (rad);
+    iterations: Jacobian steps over all attempts; attempts: 1 + the restarts used.
+    """
+
+    __slots__ = ('q', 'success', 'position_error', 'orientation_error', 'iterations',
+                 'attempts')
+
+    def __init__(self, q, success, position_error, orientation_error, iterations, attempts):
+        self.q = q
+        self.success = success
+        self.position_error = position_error
+        self.orientation_error = orientation_error
+        self.iterations = iterations
+        self.attempts = attempts
+
+    def __repr__(self):
+        """Return the outcome and the residuals in one line."""
+        return (f'IKResult(success={self.success}, position_error={self.position_error:.3g} m, '
+                f'orientation_error={self.orientation_error:.3g} rad, '
+                f'iterations={self.iterations}, attempts={self.attempts})')
+
+
+def into_limits(q, lower, upper, revolute):
+    """
+    Return ``q`` (rad / m) moved inside [lower, upper].
+
+    A revolute joint outside is first moved by whole turns when that lands it inside;
+    then every joint is clipped.
+    """
+    outside = (q < lower) | (q > upper)
+    if outside.any():
+        turned = q - _TWO_PI * np.floor((q - lower) / _TWO_PI)
+        q = np.where(revolute & outside & (turned <= upper), turned, q)
+        q = np.clip(q, lower, upper)
+    return q
+
+
+class SeedTable:
+    """
+    Configurations sampled uniformly inside a robot's limits, with their tool poses.
+
+    ``nearest(target, count)`` returns the configurations whose poses are closest to a
+    4x4 target: squared position distance (m^2) plus (reach / 4)^2 times 3 - trace(R_t^T R),
+    which grows with the angle between the orientations like 2 (1 - cos).
+    """
+
+    def __init__(self, robot, samples=SEED_SAMPLES, rng=None):
+        rng = np.random.default_rng(SEED) if rng is None else rng
+        self.configurations = rng.uniform(robot.lower, robot.upper, size=(samples, robot.dof))
+        poses = robot.fk_batch(self.configurations)
+        positions = poses[:, :3, 3]
+        self.orientation_weight = (0.25 * max(robot.reach, 0.1)) ** 2
+        # distance = |p|^2 + w * 3 + features @ (-2 p_t, -w vec(R_t)) + |p_t|^2: one product
+        self.features = np.hstack([positions, poses[:, :3, :3].reshape(samples, 9)])
+        self.offset = np.sum(positions ** 2, axis=1) + 3.0 * self.orientation_weight
+        self.position_offset = np.sum(positions ** 2, axis=1)
+
+    def nearest(self, target, count, position_only=False):
+        """Return up to ``count`` seed configurations, nearest to ``target`` first."""
+        weights = np.empty(12)
+        weights[:3] = -2.0 * target[:3, 3]
+        if position_only:
+            weights[3:] = 0.0
+            distance = self.features @ weights + self.position_offset
+        else:
+            weights[3:] = -self.orientation_weight * target[:3, :3].ravel()
+            distance = self.features @ weights + self.offset
+        count = min(count, len(distance))
+        closest = np.argpartition(distance, count - 1)[:count]
+        return self.configurations[closest[np.argsort(distance[closest])]]
+
+
+def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
+             max_iterations=MAX_ITERATIONS, restarts=RESTARTS, seeds=None, rng=None):
+    """
+    Return an IKResult for ``robot`` reaching the 4x4 world <- tool pose ``target``.
+
+    ``q0``: the first guess, clamped into the limits; without one the search starts from
+    the nearest of ``seeds`` (a SeedTable of the robot, or None for none).
+    ``position_only``: match the position alone (default: fewer than six joints).
+    ``tolerance``: on the position (m) and the orientation (rad) for success.
+    ``max_iterations``: per attempt. ``restarts``: further attempts, first from the next
+    nearest seeds, then from configurations drawn from ``rng`` (default: a Generator
+    seeded with SEED, so the same call gives the same answer).
+    ValueError for a target that is not a rigid transform.
+    """
+    target = np.asarray(target, dtype=float)
+    if not is_rigid_transform(target):
+        raise ValueError('ik: the target is not a finite 4x4 rigid transform')
+    if position_only is None:
+        position_only = robot.dof < 6
+    lower, upper, revolute = robot.lower, robot.upper, robot.is_revolute
+    starts = [] if q0 is None else [robot.clamp(q0)]
+    if seeds is not None:
+        starts.extend(seeds.nearest(target, SEED_ATTEMPTS, position_only))
+    if not starts:
+        starts.append(robot.home)
+    target_position, target_rotation = target[:3, 3], target[:3, :3]
+    rows = 3 if position_only else 6
+    identity = np.eye(robot.dof)
+
+    def residual(transform):
+        error = np.empty(rows)
+        error[:3] = target_position - transform[:3, 3]
+        if not position_only:
+            error[3:] = rotation_vector(target_rotation @ transform[:3, :3].T)
+        return error
+
+    def converged(error):
+        return error[:3] @ error[:3] <= tolerance ** 2 and (
+            position_only or error[3:] @ error[3:] <= tolerance ** 2)
+
+    best = None
+    iterations = 0
+    for attempt in range(1 + restarts):
+        if attempt < len(starts):
+            q = starts[attempt]
+        else:
+            rng = np.random.default_rng(SEED) if rng is None else rng
+            q = rng.uniform(lower, upper)
+        transform, jacobian = robot._pose_and_jacobian(q.tolist())
+        error = residual(transform)
+        cost = error @ error
+        damping = _DAMPING_START
+        costs = []
+        for _ in range(max_iterations):
+            if converged(error):
+                break
+            costs.append(cost)
+            if len(costs) > _STALL_WINDOW and cost > _STALL_RATIO * costs[-1 - _STALL_WINDOW]:
+                break  # a local minimum, most often against a limit: start elsewhere
+            iterations += 1
+            j = jacobian[:rows]
+            step = np.linalg.solve(j.T @ j + damping * identity, j.T @ error)
+            trial = into_limits(q + step, lower, upper, revolute)
+            trial_transform, trial_jacobian = robot._pose_and_jacobian(trial.tolist())
+            trial_error = residual(trial_transform)
+            trial_cost = trial_error @ trial_error
+            if trial_cost < cost:
+                q, transform, jacobian, error, cost = (trial, trial_transform, trial_jacobian,
+                                                       trial_error, trial_cost)
+                damping = max(damping * 0.1, _DAMPING_MIN)
+            else:
+                damping *= 10.0
+                if damping > _DAMPING_MAX:
+                    break
+        if best is None or cost < best[1]:
+            best = (q, cost, transform)
+        if converged(error):
+            break
+    q, _, transform = best
+    position_error = float(np.linalg.norm(target_position - transform[:3, 3]))
+    orientation_error = float(np.linalg.norm(
+        rotation_vector(target_rotation @ transform[:3, :3].T)))
+    success = position_error <= tolerance and (position_only or orientation_error <= tolerance)
+    return IKResult(q, bool(success), position_error, orientation_error, iterations,
+                    attempt + 1)
+
+
+__all__ = ['IKResult', 'into_limits', 'SeedTable', 'solve_ik']

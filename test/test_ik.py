@@ -1,0 +1,192 @@
+"""Jacobian, manipulability and inverse kinematics, against Corke's toolbox and fk itself."""
+
+import math
+
+from dh_robot_sim import load_preset, Robot
+from dh_robot_sim.ik import into_limits
+from hypothesis import given, settings, strategies as st
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+from strategies import robots
+
+QN = np.array([0.0, math.pi / 4, -math.pi, 0.0, math.pi / 4, 0.0])  # Corke's nominal qn
+# roboticstoolbox-python 1.5, Puma560().jacob0(qn), 6 decimals
+PUMA_JACOB0_QN = np.array([
+    [0.15005, 0.014354, 0.319683, 0.0, 0.0, 0.0],
+    [0.596303, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.596303, 0.290974, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.707107, 0.0, 1.0],
+    [0.0, -1.0, -1.0, 0.0, -1.0, 0.0],
+    [1.0, 0.0, 0.0, -0.707107, 0.0, 0.0]])
+
+
+def random_6r(rng):
+    """Return a generic 6R arm: a, d uniform in [0, 0.5] m, alpha uniform, full turns."""
+    return Robot(['revolute'] * 6, [0.0] * 6, rng.uniform(0.0, 0.5, 6).tolist(),
+                 rng.uniform(0.0, 0.5, 6).tolist(), rng.uniform(-math.pi, math.pi, 6).tolist(),
+                 [-math.pi] * 6, [math.pi] * 6)
+
+
+def pose_errors(robot, q, target):
+    """Return (position error m, orientation error rad) of fk(q) against ``target``."""
+    reached = robot.fk(q)
+    return (float(np.linalg.norm(reached[:3, 3] - target[:3, 3])),
+            float(Rotation.from_matrix(target[:3, :3].T @ reached[:3, :3]).magnitude()))
+
+
+# ----------------------------------------------------------------------------- Jacobian
+def test_puma560_jacobian_and_manipulability_at_qn_match_corke():
+    puma = load_preset('puma560')
+    np.testing.assert_allclose(puma.jacobian(QN), PUMA_JACOB0_QN, atol=5e-7)
+    # Corke's toolbox manual: maniplty(p560, qn) = 0.0786 (Yoshikawa)
+    assert puma.manipulability(QN) == pytest.approx(0.0786, abs=5e-5)
+    assert puma.manipulability(puma.home) == pytest.approx(0.0, abs=1e-12)  # wrist singular
+
+
+@settings(max_examples=80, deadline=None)
+@given(robots(), st.integers(0, 2 ** 32 - 1))
+def test_jacobian_is_the_derivative_of_fk(robot, seed):
+    q = robot.random(np.random.default_rng(seed))
+    jacobian = robot.jacobian(q)
+    assert jacobian.shape == (6, robot.dof)
+    step = 1e-6
+    for i in range(robot.dof):
+        dq = np.zeros(robot.dof)
+        dq[i] = step
+        ahead, behind = robot.fk(q + dq), robot.fk(q - dq)
+        linear = (ahead[:3, 3] - behind[:3, 3]) / (2 * step)
+        skew = (ahead[:3, :3] - behind[:3, :3]) / (2 * step) @ robot.fk(q)[:3, :3].T
+        angular = np.array([skew[2, 1], skew[0, 2], skew[1, 0]])
+        np.testing.assert_allclose(jacobian[:3, i], linear, atol=1e-6 * (1 + robot.reach))
+        np.testing.assert_allclose(jacobian[3:, i], angular, atol=1e-6)
+
+
+def test_manipulability_of_a_planar_2r_arm_is_a1_a2_sin_q2():
+    # Yoshikawa's classic example: w = a1 a2 |sin q2| for the planar two-link arm, from the
+    # translation rows (the default for fewer than six joints).
+    arm = Robot(['revolute', 'revolute'], [0.0, 0.0], [0.0, 0.0], [0.4, 0.3], [0.0, 0.0],
+                [-math.pi, -math.pi], [math.pi, math.pi])
+    for q2 in (0.3, 1.2, -2.0, 0.0):
+        assert arm.manipulability([0.7, q2]) == pytest.approx(0.4 * 0.3 * abs(math.sin(q2)),
+                                                              abs=1e-12)
+    assert arm.manipulability([0.7, 0.0], axes='rotation') == pytest.approx(0.0, abs=1e-12)
+    puma = load_preset('puma560')
+    assert puma.manipulability(QN, axes='all') == puma.manipulability(QN)
+    with pytest.raises(ValueError, match="axes must be 'all', 'translation' or 'rotation'"):
+        puma.manipulability(QN, axes='xyz')
+
+
+# ----------------------------------------------------------------------------- IK
+@pytest.mark.parametrize('name', ['puma560', 'example3', 'stanford', 'puma560_modified'])
+def test_ik_reaches_random_reachable_poses_exactly_inside_the_limits(name):
+    robot = load_preset(name)
+    rng = np.random.default_rng(560)
+    for _ in range(25):
+        target = robot.fk(robot.random(rng))
+        result = robot.ik(target)
+        assert result.success, result
+        assert np.all(result.q >= robot.lower) and np.all(result.q <= robot.upper)
+        position_error, orientation_error = pose_errors(robot, result.q, target)
+        assert position_error < 1e-9 and orientation_error < 1e-9
+        assert result.position_error == pytest.approx(position_error, abs=1e-12)
+        assert result.iterations >= 1 and result.attempts >= 1
+
+
+def test_ik_on_random_6r_arms():
+    rng = np.random.default_rng(6)
+    for _ in range(20):
+        robot = random_6r(rng)
+        target = robot.fk(robot.random(rng))
+        result = robot.ik(target)
+        assert result.success, result
+        assert max(pose_errors(robot, result.q, target)) < 1e-9
+
+
+def test_ik_from_a_nearby_guess_stays_on_that_branch():
+    puma = load_preset('puma560')
+    q = np.radians([-60, 30, -10, -20, 90, -180])
+    result = puma.ik(puma.fk(q), q0=q + 0.02)
+    assert result.success
+    np.testing.assert_allclose(result.q, q, atol=1e-9)
+    assert result.attempts == 1
+
+
+def test_ik_of_the_current_pose_takes_no_step():
+    puma = load_preset('puma560')
+    q = np.radians([10, 20, -30, 40, 50, 60])
+    result = puma.ik(puma.fk(q), q0=q)
+    assert result.success and result.iterations == 0
+    np.testing.assert_array_equal(result.q, q)
+
+
+def test_unreachable_target_fails_with_the_residual_and_stays_in_limits():
+    puma = load_preset('puma560')
+    target = np.eye(4)
+    target[:3, 3] = (2.0, 0.0, 0.5)  # beyond the reach
+    result = puma.ik(target, restarts=5)
+    assert not result.success
+    assert result.position_error >= 2.0 - puma.reach * 1.001 - 0.5
+    assert result.position_error == pytest.approx(pose_errors(puma, result.q, target)[0])
+    assert np.all(result.q >= puma.lower) and np.all(result.q <= puma.upper)
+
+
+def test_a_joint_limit_can_make_a_pose_unreachable():
+    # A 1R arm limited to [0, 1] rad cannot reach the point at angle 2 rad.
+    arm = Robot(['revolute'], [0.5], [0.0], [1.0], [0.0], [0.0], [1.0])
+    target = np.eye(4)
+    target[:3, 3] = (math.cos(2.0), math.sin(2.0), 0.0)
+    result = arm.ik(target)
+    assert not result.success
+    assert result.q[0] == pytest.approx(1.0)  # the nearest the limits allow
+    assert result.position_error == pytest.approx(2 * math.sin(0.5), abs=1e-9)
+
+
+def test_position_only_for_fewer_than_six_joints():
+    for name in ('default', 'scara', 'cylindrical', 'example2', 'planar_3r'):
+        robot = load_preset(name)
+        rng = np.random.default_rng(3)
+        for _ in range(10):
+            target = robot.fk(robot.random(rng))
+            target[:3, :3] = np.eye(3)  # an orientation the arm may not have: ignored
+            result = robot.ik(target)
+            assert result.success, (name, result)
+            assert np.linalg.norm(robot.fk(result.q)[:3, 3] - target[:3, 3]) < 1e-9
+
+
+def test_position_only_can_be_asked_of_a_six_joint_arm():
+    puma = load_preset('puma560')
+    target = np.eye(4)
+    target[:3, 3] = puma.fk(np.radians([20, 40, -60, 0, 30, 0]))[:3, 3]
+    full = puma.ik(target, restarts=3)
+    position = puma.ik(target, position_only=True)
+    assert position.success and position.position_error < 1e-9
+    assert position.iterations <= full.iterations
+
+
+def test_ik_is_deterministic_and_refuses_a_non_rigid_target():
+    puma = load_preset('puma560')
+    target = puma.fk(np.radians([5, 50, -100, 20, 40, 10]))
+    np.testing.assert_array_equal(puma.ik(target).q, puma.ik(target).q)
+    with pytest.raises(ValueError, match='not a finite 4x4 rigid transform'):
+        puma.ik(2.0 * target)
+    with pytest.raises(ValueError, match='rigid transform'):
+        puma.ik(np.full((4, 4), np.nan))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-50.0, 50.0), min_size=1, max_size=8), st.data())
+def test_into_limits_lands_inside_and_turns_revolute_joints_by_whole_turns(values, data):
+    dof = len(values)
+    lower = np.array(data.draw(st.lists(st.floats(-4.0, 0.0), min_size=dof, max_size=dof)))
+    upper = lower + np.array(data.draw(st.lists(st.floats(0.0, 8.0), min_size=dof,
+                                                max_size=dof)))
+    revolute = np.array(data.draw(st.lists(st.booleans(), min_size=dof, max_size=dof)))
+    q = np.array(values)
+    limited = into_limits(q, lower, upper, revolute)
+    assert np.all(limited >= lower) and np.all(limited <= upper)
+    inside = (q >= lower) & (q <= upper)
+    np.testing.assert_array_equal(limited[inside], q[inside])
+    turned = ~inside & revolute & (upper - lower >= 2 * math.pi)
+    turns = (limited[turned] - q[turned]) / (2 * math.pi)
+    np.testing.assert_allclose(turns, np.round(turns), atol=1e-9)
