@@ -20,7 +20,9 @@ goes out as joint_states, end_effector_pose, end_effector_transform, robot_marke
 robot_description. All names are relative, so a namespace keeps robots apart.
 """
 
+import datetime
 import math
+import os
 import sys
 import time
 
@@ -34,15 +36,17 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
-from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension, String
+from std_msgs.msg import ColorRGBA, Float64, Float64MultiArray, MultiArrayDimension, String
 from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
 from .commands import CommandRefused, interpret_command
-from .kinematics import matrix_to_quaternion
+from .kinematics import matrix_to_quaternion, quaternion_to_matrix
 from .markers import RobotScene
+from .motion import step_toward, Trajectory, TrajectoryRefused, velocity_limits
 from .presets import (POSE_PARAMETERS, preset_parameters, robot_from_parameters,
-                      ROBOT_PARAMETERS, to_radians)
+                      ROBOT_PARAMETERS, to_radians, write_parameters_file)
 from .urdf import robot_to_urdf
 from .workspace import DEFAULT_SAMPLES, sample_workspace, workspace_spec
 
@@ -75,6 +79,11 @@ _DESCRIPTIONS = {
     'show_frames': 'draw x/y/z axes of every D-H frame in robot_markers',
     'show_readout': 'draw the n, o, a, P readout in robot_markers',
     'workspace_samples': 'configurations sampled by ~/workspace (at least 1)',
+    'max_joint_velocity': 'joint speed limits (rad/s or m/s): one for all or one per joint; '
+                          '0 = instantaneous',
+    'sim_rate': 'rate of the motion toward targets and along trajectories (Hz)',
+    'save_path': 'file ~/save writes (default ~/.ros/dh_robot_sim/<robot_name>.yaml)',
+    'robot_name': "name of the saved robot (default: the preset's name)",
 }
 _MARKER_TYPES = {name: getattr(Marker, name) for name in (
     'CYLINDER', 'CUBE', 'SPHERE', 'LINE_LIST', 'TRIANGLE_LIST', 'TEXT_VIEW_FACING',
@@ -101,7 +110,7 @@ def _parameter_error(name, value):
                 isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
             return None
         return f'{name} must be a list of numbers'
-    if name in ('publish_rate', 'marker_rate'):
+    if name in ('publish_rate', 'marker_rate', 'sim_rate'):
         if isinstance(value, (int, float)) and not isinstance(value, bool) \
                 and math.isfinite(value) and value > 0:
             return None
@@ -110,6 +119,13 @@ def _parameter_error(name, value):
         if isinstance(value, int) and not isinstance(value, bool) and value >= 1:
             return None
         return 'workspace_samples must be an integer of at least 1'
+    if name == 'max_joint_velocity':
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return None
+        if hasattr(value, '__len__') and not isinstance(value, str) and len(value) and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            return None
+        return 'max_joint_velocity must be a number or a list of numbers'
     return None
 
 
@@ -126,6 +142,8 @@ class DhSimNode(Node):
         try:
             self._declare_parameters()
             robot = self._robot_from_parameters()
+            self._velocity_limits = velocity_limits(
+                self.get_parameter('max_joint_velocity').value, robot.dof)
         except ValueError as error:
             self.destroy_node()
             raise StartupError(str(error))
@@ -133,6 +151,10 @@ class DhSimNode(Node):
             self.destroy_node()
             raise StartupError(f'{type(error).__name__}: {error}'.splitlines()[0])
         self._rng = np.random.default_rng()
+        self._goal = None
+        self._trajectory = None
+        self._sim_period = 1.0 / self.get_parameter('sim_rate').value
+        self._last_step = 0.0
         self._pending_preset = None
         self._preset_timer = None
         self._frame_id = self.get_parameter('frame_id').value
@@ -141,18 +163,26 @@ class DhSimNode(Node):
         self._pose_pub = self.create_publisher(PoseStamped, 'end_effector_pose', 10)
         self._transform_pub = self.create_publisher(Float64MultiArray,
                                                     'end_effector_transform', 10)
+        self._manipulability_pub = self.create_publisher(Float64, 'manipulability', 10)
         self._marker_pub = self.create_publisher(MarkerArray, 'robot_markers', LATCHED)
         self._description_pub = self.create_publisher(String, 'robot_description', LATCHED)
         self._workspace_pub = self.create_publisher(MarkerArray, 'workspace_markers', LATCHED)
         self._workspace_shown = False
         self._command_sub = self.create_subscription(JointState, 'joint_commands',
                                                      self._on_command, 10)
+        self._target_sub = self.create_subscription(PoseStamped, 'target_pose',
+                                                    self._on_target_pose, 10)
+        self._trajectory_sub = self.create_subscription(JointTrajectory, 'joint_trajectory',
+                                                        self._on_trajectory, 10)
         self._services = [self.create_service(Trigger, f'~/{name}', callback) for name, callback
                           in (('home', self._on_home), ('random', self._on_random),
-                              ('set', self._on_set), ('workspace', self._on_workspace))]
+                              ('set', self._on_set), ('workspace', self._on_workspace),
+                              ('save', self._on_save))]
         self.add_on_set_parameters_callback(self._on_parameters)
 
-        self._install(robot)
+        self._install(robot, self._robot_parameters())
+        self._motion_timer = self.create_timer(self._sim_period, self._on_motion_timer)
+        self._motion_timer.cancel()
         self._state_timer = self.create_timer(
             1.0 / self.get_parameter('publish_rate').value, self._publish_state)
         self._marker_timer = self.create_timer(
@@ -180,7 +210,14 @@ class DhSimNode(Node):
         self.declare_parameter('show_readout', True, _descriptor('show_readout'))
         self.declare_parameter('workspace_samples', DEFAULT_SAMPLES,
                                _descriptor('workspace_samples'))
-        for name in ROBOT_PARAMETERS + ('publish_rate', 'marker_rate', 'workspace_samples'):
+        self.declare_parameter('max_joint_velocity', 0.0,
+                               _descriptor('max_joint_velocity', **dynamic))
+        self.declare_parameter('sim_rate', 100.0, _descriptor('sim_rate', read_only=True,
+                                                              **dynamic))
+        self.declare_parameter('save_path', '', _descriptor('save_path'))
+        self.declare_parameter('robot_name', '', _descriptor('robot_name'))
+        for name in ROBOT_PARAMETERS + ('publish_rate', 'marker_rate', 'sim_rate',
+                                        'workspace_samples', 'max_joint_velocity'):
             problem = _parameter_error(name, self.get_parameter(name).value)
             if problem:
                 raise ValueError(problem)
@@ -211,16 +248,22 @@ class DhSimNode(Node):
 
     def _on_parameters(self, parameters):
         """Refuse values of the wrong kind; a new preset is loaded into the table after."""
+        preset, limits = None, None
         for parameter in parameters:
             problem = _parameter_error(parameter.name, parameter.value)
             if problem:
                 return SetParametersResult(successful=False, reason=problem)
-            if parameter.name == 'preset':
-                try:
-                    values = to_radians(preset_parameters(parameter.value))
-                except ValueError as error:
-                    return SetParametersResult(successful=False, reason=str(error))
-                self._schedule_preset(values)
+            try:
+                if parameter.name == 'preset':
+                    preset = to_radians(preset_parameters(parameter.value))
+                elif parameter.name == 'max_joint_velocity':
+                    limits = velocity_limits(parameter.value, self.robot.dof)
+            except ValueError as error:
+                return SetParametersResult(successful=False, reason=str(error))
+        if preset is not None:
+            self._schedule_preset(preset)
+        if limits is not None:
+            self._velocity_limits = limits
         return SetParametersResult(successful=True)
 
     def _schedule_preset(self, values):
@@ -239,10 +282,13 @@ class DhSimNode(Node):
             self._fill_table(values)
 
     # ------------------------------------------------------------------ robot and state
-    def _install(self, robot):
-        """Make ``robot`` the simulated robot, at home, and publish it whole."""
+    def _install(self, robot, parameters):
+        """Make ``robot`` (built from ``parameters``) the simulated robot, at home; publish it."""
         self.robot = robot
+        self._installed_parameters = parameters
         self.q = robot.home.copy()
+        self._goal = None
+        self._trajectory = None
         self._scene = RobotScene(robot, show_frames=self.get_parameter('show_frames').value,
                                  show_readout=self.get_parameter('show_readout').value)
         self._marker_messages = None
@@ -278,6 +324,7 @@ class DhSimNode(Node):
                              MultiArrayDimension(label='cols', size=4, stride=4)]
         matrix.data = transform.ravel().tolist()
         self._transform_pub.publish(matrix)
+        self._manipulability_pub.publish(Float64(data=self.robot.manipulability(self.q)))
 
     def _move_to(self, q):
         """Take configuration ``q`` (inside the limits) and publish the new state."""
@@ -285,10 +332,21 @@ class DhSimNode(Node):
         self._markers_dirty = True
         self._publish_state()
 
+    def _command_to(self, q):
+        """Take ``q`` (inside the limits) as the new target: at once, or at the speed limits."""
+        self._trajectory = None
+        if np.all(np.isinf(self._velocity_limits)):
+            self._goal = None
+            self._move_to(q)
+        else:
+            self._goal = q
+            self._wake_motion()
+
     def _on_command(self, message):
         """Apply a joint_commands JointState, or refuse it whole with a warning."""
+        base = self.q if self._goal is None else self._goal
         try:
-            outcome = interpret_command(self.robot, self.q, message.name, message.position)
+            outcome = interpret_command(self.robot, base, message.name, message.position)
         except CommandRefused as refusal:
             self.get_logger().warning(f'joint_commands refused: {refusal}',
                                       throttle_duration_sec=WARN_PERIOD)
@@ -301,7 +359,95 @@ class DhSimNode(Node):
             self.get_logger().warning(
                 f'joint_commands clamped to the limits: {outcome.clamp_report(self.robot)}',
                 throttle_duration_sec=WARN_PERIOD)
-        self._move_to(outcome.q)
+        self._command_to(outcome.q)
+
+    def _on_target_pose(self, message):
+        """Move to an IK solution for a target_pose from the current configuration, if any."""
+        frame = message.header.frame_id
+        if frame and frame != self._frame_id:
+            self.get_logger().warning(
+                f"target_pose refused: frame '{frame}' is not frame_id '{self._frame_id}'",
+                throttle_duration_sec=WARN_PERIOD)
+            return
+        p, o = message.pose.position, message.pose.orientation
+        quaternion = np.array([o.x, o.y, o.z, o.w])
+        target = np.eye(4)
+        target[:3, 3] = p.x, p.y, p.z
+        norm = np.linalg.norm(quaternion)
+        if not (np.all(np.isfinite(target)) and math.isfinite(norm) and norm > 1e-6):
+            self.get_logger().warning('target_pose refused: a NaN or infinite position, or a '
+                                      'zero or non-finite quaternion',
+                                      throttle_duration_sec=WARN_PERIOD)
+            return
+        target[:3, :3] = quaternion_to_matrix(quaternion)
+        result = self.robot.ik(target, q0=self.q if self._goal is None else self._goal)
+        if not result.success:
+            self.get_logger().warning(
+                f'target_pose unreachable, the robot stays where it is: residual '
+                f'{result.position_error:.3g} m, {result.orientation_error:.3g} rad',
+                throttle_duration_sec=WARN_PERIOD)
+            return
+        self._command_to(result.q)
+
+    def _on_trajectory(self, message):
+        """Follow a joint_trajectory from now (or its stamp); an empty one stops the current."""
+        if not message.points:
+            self._trajectory = None
+            self.get_logger().info('joint_trajectory with no points: stopped')
+            return
+        try:
+            trajectory = Trajectory(
+                self.robot, list(message.joint_names),
+                [p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec
+                 for p in message.points],
+                [list(p.positions) for p in message.points],
+                [list(p.velocities) for p in message.points])
+        except TrajectoryRefused as refusal:
+            self.get_logger().warning(f'joint_trajectory refused: {refusal}',
+                                      throttle_duration_sec=WARN_PERIOD)
+            return
+        if trajectory.clamped:
+            self.get_logger().warning('joint_trajectory clamped to the limits: '
+                                      + '; '.join(trajectory.clamped),
+                                      throttle_duration_sec=WARN_PERIOD)
+        stamp = message.header.stamp
+        start = stamp.sec * 10 ** 9 + stamp.nanosec or self.get_clock().now().nanoseconds
+        self._goal = None
+        self._trajectory = (trajectory, start, self.q[trajectory.joints].copy())
+        self._wake_motion()
+
+    # ------------------------------------------------------------------ motion
+    def _wake_motion(self):
+        """Start the sim_rate motion timer, if it is not running."""
+        if self._motion_timer.is_canceled():
+            self._last_step = time.monotonic() - self._sim_period
+            self._motion_timer.reset()
+
+    def _on_motion_timer(self):
+        """Step toward the goal, or along the trajectory, within the speed limits."""
+        now = time.monotonic()
+        dt = min(now - self._last_step, 5.0 * self._sim_period)
+        self._last_step = now
+        finished = False
+        if self._trajectory is not None:
+            trajectory, start, start_values = self._trajectory
+            elapsed = (self.get_clock().now().nanoseconds - start) * 1e-9
+            desired = self.q.copy()
+            desired[trajectory.joints] = trajectory.setpoint(elapsed, start_values)
+            desired = self.robot.clamp(desired)
+            finished = elapsed >= trajectory.duration
+        elif self._goal is not None:
+            desired = self._goal
+        else:
+            self._motion_timer.cancel()
+            return
+        q = step_toward(self.q, desired, self._velocity_limits, dt)
+        if not np.array_equal(q, self.q):
+            self._move_to(q)
+        if np.array_equal(q, desired) and (self._trajectory is None or finished):
+            self._goal = None
+            self._trajectory = None
+            self._motion_timer.cancel()
 
     # ------------------------------------------------------------------ markers
     def _on_marker_timer(self):
@@ -365,30 +511,34 @@ class DhSimNode(Node):
     # ------------------------------------------------------------------ services
     def _on_home(self, request, response):
         """~/home: move to the home configuration."""
-        self._move_to(self.robot.home.copy())
+        self._command_to(self.robot.home.copy())
         response.success = True
-        response.message = f'home: {self._describe(self.q)}'
+        response.message = f'home: {self._describe(self.robot.home)}'
         return response
 
     def _on_random(self, request, response):
         """~/random: move to a configuration drawn uniformly inside the limits."""
-        self._move_to(self.robot.random(self._rng))
+        q = self.robot.random(self._rng)
+        self._command_to(q)
         response.success = True
-        response.message = f'random: {self._describe(self.q)}'
+        response.message = f'random: {self._describe(q)}'
         return response
 
     def _on_set(self, request, response):
         """~/set, the seed's Set button: build the robot from the parameters and go home."""
         if self._pending_preset is not None:
             self._apply_pending_preset()
+        parameters = self._robot_parameters()
         try:
-            robot = self._robot_from_parameters()
+            robot = robot_from_parameters(parameters)
+            limits = velocity_limits(self.get_parameter('max_joint_velocity').value, robot.dof)
         except ValueError as error:
             response.success = False
             response.message = f'set refused, the running robot is unchanged: {error}'
             self.get_logger().warning(response.message)
             return response
-        self._install(robot)
+        self._velocity_limits = limits
+        self._install(robot, parameters)
         response.success = True
         response.message = f'set: {robot!r}, home {self._describe(self.q)}'
         self.get_logger().info(response.message)
@@ -404,6 +554,27 @@ class DhSimNode(Node):
         self._workspace_shown = True
         response.success = True
         response.message = f'workspace: {workspace.describe()}'
+        return response
+
+    def _on_save(self, request, response):
+        """~/save: write the running robot as a params file; answer with its path."""
+        name = self.get_parameter('robot_name').value or os.path.splitext(
+            os.path.basename(self.get_parameter('preset').value))[0] or 'robot'
+        path = self.get_parameter('save_path').value or os.path.join(
+            '~', '.ros', 'dh_robot_sim', f'{name}.yaml')
+        saved = datetime.datetime.now().astimezone().isoformat(timespec='seconds')
+        header = (f'# {name}: {self.robot!r}, saved by dh_sim_node ~/save at {saved}.\n'
+                  f'# Load it with --params-file or -p preset:=<this file>.\n')
+        try:
+            response.message = write_parameters_file(self._installed_parameters, path,
+                                                     node_name='/**', header=header)
+        except (OSError, ValueError) as error:
+            response.success = False
+            response.message = f'save failed: {error}'
+            self.get_logger().warning(response.message)
+            return response
+        response.success = True
+        self.get_logger().info(f'saved {self.robot!r} to {response.message}')
         return response
 
     def _describe(self, q):

@@ -178,21 +178,35 @@ def robot_to_parameters(robot):
     }
 
 
-def parameters_yaml(robot, node_name='dh_sim_node', header=''):
-    """
-    Return a ROS params file (YAML text) that ``--params-file`` loads back to ``robot``.
+def _saved_parameters(robot_or_parameters):
+    """Return the robot parameters to write: a Robot's, or a mapping's, numbers as floats."""
+    if isinstance(robot_or_parameters, Robot):
+        return robot_to_parameters(robot_or_parameters)
+    robot_from_parameters(robot_or_parameters)  # ValueError unless it describes a robot
+    words = ('joint_names', 'joint_types', 'convention')
+    return {name: (robot_or_parameters[name] if name in words
+                   else [float(v) for v in robot_or_parameters[name]])
+            for name in ROBOT_PARAMETERS if name in robot_or_parameters}
 
+
+def parameters_yaml(robot_or_parameters, node_name='dh_sim_node', header=''):
+    """
+    Return a ROS params file (YAML text) that ``--params-file`` loads back to the robot.
+
+    ``robot_or_parameters``: a Robot, or the parameter mapping it was built from (which
+    round-trips exactly, where a Robot's base_rpy / tool_rpy are recovered from matrices).
     Every number is written as a float, since rcl's parser rejects lists mixing 0 and 0.5.
     """
-    document = {node_name: {'ros__parameters': robot_to_parameters(robot)}}
+    document = {node_name: {'ros__parameters': _saved_parameters(robot_or_parameters)}}
     text = yaml.safe_dump(document, sort_keys=False, default_flow_style=None, width=99)
     return header + text
 
 
-def write_parameters_file(robot, path, node_name='dh_sim_node', header=''):
+def write_parameters_file(robot_or_parameters, path, node_name='dh_sim_node', header=''):
     """
-    Write ``robot`` as a params file at ``path`` atomically; return the absolute path.
+    Write a robot as a params file at ``path`` atomically; return the absolute path.
 
+    ``robot_or_parameters`` as for parameters_yaml.
     The text goes to a temporary file in the same folder, which is then renamed over
     ``path``, so a reader never sees a half-written file.
     """
@@ -202,7 +216,7 @@ def write_parameters_file(robot, path, node_name='dh_sim_node', header=''):
     descriptor, temporary = tempfile.mkstemp(prefix='.dh_robot_sim-', suffix='.yaml', dir=folder)
     try:
         with os.fdopen(descriptor, 'w', encoding='utf-8') as stream:
-            stream.write(parameters_yaml(robot, node_name, header))
+            stream.write(parameters_yaml(robot_or_parameters, node_name, header))
             stream.flush()
             os.fsync(stream.fileno())
         os.replace(temporary, path)

@@ -11,8 +11,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, String
+from std_msgs.msg import Float64, Float64MultiArray, String
 from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 EXECUTABLES = os.path.join(get_package_prefix('dh_robot_sim'), 'lib', 'dh_robot_sim')
@@ -33,9 +34,15 @@ class Probe:
             self.executor.add_node(extra)
         self.states, self.poses, self.transforms = [], [], []
         self.markers, self.descriptions, self.workspaces = [], [], []
+        self.manipulability = []
         prefix = namespace.rstrip('/') + '/' if namespace else ''
         self.prefix = prefix
         self.commands = self.node.create_publisher(JointState, prefix + 'joint_commands', 10)
+        self.targets = self.node.create_publisher(PoseStamped, prefix + 'target_pose', 10)
+        self.trajectories = self.node.create_publisher(JointTrajectory,
+                                                       prefix + 'joint_trajectory', 10)
+        self.node.create_subscription(Float64, prefix + 'manipulability',
+                                      self.manipulability.append, 10)
         self.node.create_subscription(JointState, prefix + 'joint_states',
                                       self.states.append, 10)
         self.node.create_subscription(PoseStamped, prefix + 'end_effector_pose',

@@ -7,8 +7,9 @@ import re
 import time
 
 from dh_robot_sim import load_preset, PRESETS
-from dh_robot_sim.kinematics import quaternion_to_matrix
+from dh_robot_sim.kinematics import matrix_to_quaternion, quaternion_to_matrix
 from dh_robot_sim.node import DhSimNode, StartupError
+from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
 import rclpy
@@ -315,3 +316,198 @@ def test_bad_workspace_samples_are_refused(sim, value):
     # rclpy itself refuses a value of another type, naming the expected INTEGER.
     assert 'integer' in result.reason.lower()
     assert node.get_parameter('workspace_samples').value == 20000
+
+
+# ----------------------------------------------------------------------------- beyond the seed
+QN = np.array([0.0, math.pi / 4, -math.pi, 0.0, math.pi / 4, 0.0])
+
+
+def pose_message(transform, frame_id='world'):
+    """Return a PoseStamped of a 4x4 pose."""
+    message = PoseStamped()
+    message.header.frame_id = frame_id
+    p, o = message.pose.position, message.pose.orientation
+    p.x, p.y, p.z = transform[:3, 3].tolist()
+    o.x, o.y, o.z, o.w = matrix_to_quaternion(transform[:3, :3]).tolist()
+    return message
+
+
+def test_manipulability_is_published_with_each_pose(sim):
+    node, probe = sim(preset='puma560')
+    probe.command_and_wait([], QN)
+    assert probe.spin_until(lambda: probe.manipulability and abs(
+        probe.manipulability[-1].data - 0.0786) < 5e-5)  # Corke's maniplty(p560, qn)
+
+
+def test_target_pose_moves_the_end_effector_there(sim):
+    node, probe = sim(preset='puma560')
+    puma = load_preset('puma560')
+    goal = np.radians([-60, 30, -10, -20, 90, -180])
+    probe.spin_until(lambda: probe.states)
+    probe.targets.publish(pose_message(puma.fk(goal)))
+    assert probe.spin_until(lambda: probe.states and np.allclose(
+        puma.fk(probe.states[-1].position), puma.fk(goal), atol=1e-9))
+    q = np.array(probe.states[-1].position)
+    assert np.all(q >= puma.lower) and np.all(q <= puma.upper)
+    assert probe.spin_until(lambda: np.allclose(
+        pose_matrix(probe.poses[-1].pose), puma.fk(goal), atol=1e-6))
+
+
+def test_target_pose_in_a_planar_arm_matches_the_position(sim):
+    node, probe = sim(preset='planar_3r')
+    probe.spin_until(lambda: probe.states)
+    target = np.eye(4)
+    target[:3, 3] = (0.3, 0.5, 0.0)
+    probe.targets.publish(pose_message(target, frame_id=''))
+    assert probe.spin_until(lambda: probe.poses and np.allclose(
+        [probe.poses[-1].pose.position.x, probe.poses[-1].pose.position.y], [0.3, 0.5],
+        atol=1e-9))
+
+
+@pytest.mark.parametrize('frame, position, words', [
+    ('world', (3.0, 0.0, 0.5), 'target_pose unreachable, the robot stays where it is: residual'),
+    ('map', (0.3, 0.1, 0.2), "target_pose refused: frame 'map' is not frame_id 'world'"),
+    ('world', (math.nan, 0.0, 0.0), 'target_pose refused: a NaN'),
+])
+def test_bad_target_poses_leave_the_robot_where_it_is(sim, capfd, frame, position, words):
+    node, probe = sim(preset='puma560')
+    start = probe.command_and_wait([], QN).position
+    target = np.eye(4)
+    target[:3, 3] = position
+    probe.targets.publish(pose_message(target, frame))
+    probe.spin_for(1.0)
+    assert np.allclose(probe.states[-1].position, start)
+    assert words in capfd.readouterr().err
+
+
+def test_max_joint_velocity_moves_toward_commands_at_that_speed(sim):
+    node, probe = sim(preset='puma560', max_joint_velocity=[1.0, 0.5, 0.0, 0.0, 0.0, 0.0])
+    probe.spin_until(lambda: probe.states)
+    probe.states.clear()
+    probe.send(['joint1', 'joint2', 'joint3'], [0.6, -0.2, 0.3])
+    assert probe.spin_until(lambda: probe.states and np.allclose(
+        probe.states[-1].position[:3], [0.6, -0.2, 0.3]), timeout=10.0)
+    moving = [s for s in probe.states if not np.allclose(s.position[:2], 0.0)]
+    times = np.array([s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec for s in moving])
+    positions = np.array([s.position for s in moving])
+    assert len(moving) > 20  # published along the way, at about sim_rate
+    assert 0.5 < times[-1] - times[0] < 1.5  # 0.6 rad at 1 rad/s; 0.2 at 0.5 rad/s
+    # Over any span, no faster than the limit; a stamp is taken after its step, so allow
+    # one sim period (10 ms) of jitter per span.
+    for lag in (1, 10):
+        travel = np.abs(positions[lag:, :2] - positions[:-lag, :2])
+        allowed = (times[lag:] - times[:-lag] + 0.01)[:, None] * np.array([1.0, 0.5])
+        assert np.all(travel <= allowed * 1.05)
+    assert positions[0, 2] == pytest.approx(0.3)  # 0 = instantaneous
+
+
+def test_max_joint_velocity_is_checked_against_the_robot(sim):
+    node, probe = sim(preset='puma560')
+    for value, words in (([1.0, 2.0], 'max_joint_velocity: 2 values for 6 joints'),
+                         (-1.0, 'is not a speed >= 0'), (['fast'], 'a number or a list')):
+        result = node.set_parameters([Parameter('max_joint_velocity', value=value)])[0]
+        assert not result.successful and words in result.reason
+    assert node.set_parameters([Parameter('max_joint_velocity', value=[0.5] * 6)])[0].successful
+    node.set_parameters([Parameter('preset', value='scara')])
+    answer = probe.call('set')
+    assert not answer.success and '6 values for 4 joints' in answer.message
+    assert node.robot == load_preset('puma560')
+
+
+def test_bad_max_joint_velocity_at_start_up_is_one_line(context):
+    with pytest.raises(StartupError) as error:
+        DhSimNode(context=context, parameter_overrides=[
+            Parameter('preset', value='scara'), Parameter('max_joint_velocity', value=[1.0, 2.0])])
+    assert str(error.value) == ('max_joint_velocity: 2 values for 4 joints '
+                                '(give one for all, or one per joint)')
+
+
+def trajectory_message(names, points):
+    """Return a JointTrajectory of (seconds, positions, velocities) points."""
+    from builtin_interfaces.msg import Duration
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+    message = JointTrajectory(joint_names=list(names))
+    for seconds, positions, velocities in points:
+        message.points.append(JointTrajectoryPoint(
+            positions=list(positions), velocities=list(velocities),
+            time_from_start=Duration(sec=int(seconds), nanosec=int(round(seconds % 1 * 1e9)))))
+    return message
+
+
+def test_joint_trajectory_is_followed_in_time(sim):
+    node, probe = sim(preset='puma560')
+    probe.spin_until(lambda: probe.states)
+    probe.states.clear()
+    sent = time.monotonic()
+    probe.trajectories.publish(trajectory_message(['joint2', 'joint1'], [
+        (0.4, [0.2, -0.4], []), (0.8, [0.4, 0.4], [])]))
+    assert probe.spin_until(lambda: probe.states and np.allclose(
+        probe.states[-1].position[:2], [0.4, 0.4]), timeout=10.0)
+    assert time.monotonic() - sent > 0.7
+    states = np.array([s.position for s in probe.states])
+    # it passed through point 0 (joint1 -0.4, joint2 0.2) on its way
+    assert np.min(states[:, 0]) == pytest.approx(-0.4, abs=0.05)
+    assert np.max(np.abs(states[:, 2:])) == 0.0  # the other joints hold
+
+
+def test_a_new_trajectory_replaces_the_old_and_an_empty_one_stops(sim):
+    node, probe = sim(preset='puma560')
+    probe.spin_until(lambda: probe.states)
+    probe.trajectories.publish(trajectory_message(['joint1'], [(5.0, [1.0], [])]))
+    assert probe.spin_until(lambda: probe.states[-1].position[0] > 0.05)
+    probe.trajectories.publish(trajectory_message(['joint1'], [(0.3, [-0.2], [0.0])]))
+    assert probe.spin_until(lambda: np.isclose(probe.states[-1].position[0], -0.2))
+    probe.spin_for(0.3)
+    assert np.isclose(probe.states[-1].position[0], -0.2)
+    probe.trajectories.publish(trajectory_message(['joint1'], [(5.0, [1.0], [])]))
+    assert probe.spin_until(lambda: probe.states[-1].position[0] > 0.0)
+    probe.trajectories.publish(trajectory_message(['joint1'], []))
+    probe.spin_for(0.3)
+    held = probe.states[-1].position[0]
+    probe.spin_for(0.5)
+    assert probe.states[-1].position[0] == held and held < 0.5
+
+
+def test_malformed_trajectory_is_refused_and_nothing_moves(sim, capfd):
+    node, probe = sim(preset='puma560')
+    probe.spin_until(lambda: probe.states)
+    probe.trajectories.publish(trajectory_message(['joint1', 'wrist'], [(1.0, [0.5, 0.5], [])]))
+    probe.spin_for(1.0)
+    assert np.allclose(probe.states[-1].position, 0.0)
+    assert 'joint_trajectory refused: unknown joint(s) wrist' in capfd.readouterr().err
+
+
+def test_save_writes_a_params_file_that_loads_back_to_the_identical_robot(sim, tmp_path):
+    path = tmp_path / 'saved' / 'arm.yaml'
+    node, probe = sim(preset='stanford', base_rpy=[0.1, -0.2, 0.3], base_xyz=[1.0, 2.0, 0.5],
+                      tool_rpy=[0.0, 0.4, 0.0], save_path=str(path))
+    answer = probe.call('save')
+    assert answer.success and answer.message == str(path)
+    text = path.read_text()
+    assert text.startswith('# stanford: Robot(6 joints RRPRRR, standard D-H), saved by')
+    assert os.listdir(path.parent) == ['arm.yaml']  # no temporary left
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, args=['dh_sim_node', '--ros-args', '--params-file', str(path)])
+    try:
+        loaded = DhSimNode(context=ctx)
+        assert loaded.robot == node.robot  # bit for bit, base and tool included
+        loaded.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+    assert load_preset(str(path)) == node.robot  # as preset:=FILE loads it
+
+
+def test_save_defaults_to_ros_home_by_robot_name_and_reports_failure(sim, tmp_path,
+                                                                     monkeypatch):
+    monkeypatch.setenv('HOME', str(tmp_path))
+    node, probe = sim(preset='scara', robot_name='cobra')
+    answer = probe.call('save')
+    expected = tmp_path / '.ros' / 'dh_robot_sim' / 'cobra.yaml'
+    assert answer.success and answer.message == str(expected) and expected.exists()
+    node.set_parameters([Parameter('robot_name', value=''), Parameter('save_path', value='')])
+    assert probe.call('save').message == str(tmp_path / '.ros' / 'dh_robot_sim' / 'scara.yaml')
+    blocker = tmp_path / 'file'
+    blocker.write_text('not a folder')
+    node.set_parameters([Parameter('save_path', value=str(blocker / 'robot.yaml'))])
+    answer = probe.call('save')
+    assert not answer.success and answer.message.startswith('save failed: ')

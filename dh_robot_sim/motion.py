@@ -1,0 +1,146 @@
+# Copyright 2026 dh_robot_sim contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Moving like a real arm: joint velocity limits and joint trajectories, as plain arrays.
+
+A configuration moves toward its target by at most ``limit * dt`` per joint and step; a
+Trajectory gives the set point at any time after its start, linear between its points, or
+cubic (Hermite) where every point carries velocities, as joint_trajectory_controller does.
+Units: rad and rad/s for revolute joints, m and m/s for prismatic ones; time in s.
+Never imports rclpy.
+"""
+
+import math
+
+import numpy as np
+
+
+class TrajectoryRefused(ValueError):
+    """A joint trajectory that cannot be followed; the message says why."""
+
+
+def velocity_limits(value, dof):
+    """
+    Return the per-joint speed limits (dof,) of a max_joint_velocity value; inf = none.
+
+    ``value``: one number for every joint, or a list of one or ``dof`` numbers; 0 means
+    instantaneous. ValueError, naming the joint, for a negative or non-finite entry or a
+    list of the wrong length.
+    """
+    values = [value] if isinstance(value, (int, float)) else list(value)
+    if len(values) not in (1, dof):
+        raise ValueError(f'max_joint_velocity: {len(values)} values for {dof} joints '
+                         '(give one for all, or one per joint)')
+    limits = np.empty(len(values))
+    for i, v in enumerate(values):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                or v < 0:
+            where = '' if len(values) == 1 else f' for joint {i + 1}'
+            raise ValueError(f'max_joint_velocity{where}: {v!r} is not a speed >= 0 '
+                             '(0 = instantaneous)')
+        limits[i] = math.inf if v == 0 else float(v)
+    return np.full(dof, limits[0]) if len(values) == 1 else limits
+
+
+def step_toward(q, target, limits, dt):
+    """Return ``q`` moved toward ``target`` by at most ``limits * dt`` per joint."""
+    reach = np.asarray(limits) * dt
+    return np.where(np.isinf(reach), target, q + np.clip(target - q, -reach, reach))
+
+
+class Trajectory:
+    """
+    A validated joint trajectory of some of a robot's joints.
+
+    joints: the robot's joint indices it moves; times: (K,) seconds from its start,
+    strictly increasing; positions: (K, len(joints)), clamped into the limits;
+    velocities: (K, len(joints)) or None (linear interpolation); clamped: warnings, one
+    per joint whose points had to be clamped.
+    """
+
+    def __init__(self, robot, names, times, positions, velocities):
+        if not names:
+            raise TrajectoryRefused('no joint_names')
+        unknown = [n for n in names if n not in robot.joint_index]
+        if unknown:
+            raise TrajectoryRefused(f"unknown joint(s) {', '.join(unknown)}")
+        if len(set(names)) != len(names):
+            repeated = sorted({n for n in names if names.count(n) > 1})
+            raise TrajectoryRefused(f"joint(s) named twice: {', '.join(repeated)}")
+        if not len(times):
+            raise TrajectoryRefused('no points')
+        self.joints = np.array([robot.joint_index[n] for n in names])
+        width = len(names)
+        for k, (t, p, v) in enumerate(zip(times, positions, velocities)):
+            if len(p) != width:
+                raise TrajectoryRefused(f'point {k}: {len(p)} positions for {width} joints')
+            if len(v) not in (0, width):
+                raise TrajectoryRefused(f'point {k}: {len(v)} velocities for {width} joints '
+                                        '(give none or one per joint)')
+            if not (math.isfinite(t) and all(map(math.isfinite, p))
+                    and all(map(math.isfinite, v))):
+                raise TrajectoryRefused(f'point {k}: a time, position or velocity is NaN or '
+                                        'infinite')
+            if t < 0:
+                raise TrajectoryRefused(f'point {k}: time_from_start {t:g} s is negative')
+            if k and t <= times[k - 1]:
+                raise TrajectoryRefused(f'point {k}: time_from_start {t:g} s is not after '
+                                        f'point {k - 1} ({times[k - 1]:g} s)')
+        self.times = np.array(times, dtype=float)
+        raw = np.array(positions, dtype=float).reshape(len(times), width)
+        lower, upper = robot.lower[self.joints], robot.upper[self.joints]
+        self.positions = np.clip(raw, lower, upper)
+        self.clamped = []
+        for column, joint in enumerate(self.joints):
+            excess = np.abs(raw[:, column] - self.positions[:, column])
+            if excess.max() > 0:
+                self.clamped.append(f'{robot.joint_names[joint]} by up to {excess.max():.6g} '
+                                    f'(limits [{lower[column]:.6g}, {upper[column]:.6g}])')
+        cubic = all(len(v) == width for v in velocities)
+        self.velocities = np.array(velocities, dtype=float).reshape(len(times), width) \
+            if cubic else None
+
+    @property
+    def duration(self):
+        """Return the time of the last point (s)."""
+        return float(self.times[-1])
+
+    def setpoint(self, elapsed, start):
+        """
+        Return the joint values (len(joints),) at ``elapsed`` s after the start.
+
+        ``start``: the values of the moved joints at the start; the first segment runs from
+        them (at rest) to point 0. Before the start they hold; after the end, the last point.
+        """
+        if elapsed <= 0.0:
+            return np.array(start, dtype=float)
+        if elapsed >= self.times[-1]:
+            return self.positions[-1].copy()
+        k = int(np.searchsorted(self.times, elapsed, side='right'))
+        t0 = self.times[k - 1] if k else 0.0
+        p0 = self.positions[k - 1] if k else np.asarray(start, dtype=float)
+        t1, p1 = self.times[k], self.positions[k]
+        s = (elapsed - t0) / (t1 - t0)
+        if self.velocities is None:
+            return p0 + s * (p1 - p0)
+        h = t1 - t0
+        v0 = self.velocities[k - 1] if k else np.zeros_like(p0)
+        v1 = self.velocities[k]
+        s2, s3 = s * s, s * s * s
+        return ((2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * v0
+                + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * h * v1)
+
+
+__all__ = ['Trajectory', 'TrajectoryRefused', 'step_toward', 'velocity_limits']

@@ -1,0 +1,114 @@
+"""Velocity limits and joint trajectories: the motion rules the node follows."""
+
+import math
+
+from dh_robot_sim import load_preset
+from dh_robot_sim.motion import step_toward, Trajectory, TrajectoryRefused, velocity_limits
+from hypothesis import given, settings, strategies as st
+from hypothesis.extra import numpy as hnp
+import numpy as np
+import pytest
+
+
+def test_velocity_limits_one_for_all_or_one_per_joint_and_zero_is_instantaneous():
+    np.testing.assert_array_equal(velocity_limits(0.5, 3), [0.5, 0.5, 0.5])
+    np.testing.assert_array_equal(velocity_limits([2], 2), [2.0, 2.0])
+    np.testing.assert_array_equal(velocity_limits([1.0, 0.0, 3.0], 3), [1.0, math.inf, 3.0])
+    assert np.all(np.isinf(velocity_limits(0.0, 6)))
+
+
+@pytest.mark.parametrize('value, words', [
+    ([1.0, 2.0], 'max_joint_velocity: 2 values for 3 joints'),
+    ([1.0, -2.0, 1.0], 'max_joint_velocity for joint 2: -2.0 is not a speed >= 0'),
+    (-1.0, 'max_joint_velocity: -1.0 is not a speed >= 0'),
+    ([1.0, math.nan, 1.0], 'for joint 2: nan'),
+    ([math.inf], 'inf is not a speed'),
+])
+def test_bad_velocity_limits_say_which_joint(value, words):
+    with pytest.raises(ValueError, match='max_joint_velocity') as error:
+        velocity_limits(value, 3)
+    assert words in str(error.value)
+
+
+vectors = hnp.arrays(float, 4, elements=st.floats(-10.0, 10.0))
+
+
+@settings(max_examples=300, deadline=None)
+@given(vectors, vectors, hnp.arrays(float, 4, elements=st.floats(0.0, 5.0)),
+       st.floats(1e-4, 0.1))
+def test_a_step_never_exceeds_the_limit_nor_overshoots(q, target, speeds, dt):
+    limits = np.where(speeds == 0.0, math.inf, speeds)
+    moved = step_toward(q, target, limits, dt)
+    finite = np.isfinite(limits)
+    rounding = 4 * np.finfo(float).eps * (1 + np.abs(q) + np.abs(target))
+    assert np.all((np.abs(moved - q) <= limits * dt + rounding)[finite])
+    np.testing.assert_array_equal(moved[~finite], target[~finite])
+    low, high = np.minimum(q, target), np.maximum(q, target)
+    assert np.all((moved >= low - 1e-12) & (moved <= high + 1e-12))
+
+
+def test_stepping_reaches_the_target_in_distance_over_speed():
+    q, target = np.array([0.0, 1.0]), np.array([1.0, 0.5])
+    limits, dt = np.array([0.5, 0.5]), 0.01
+    steps = 0
+    while not np.array_equal(q, target):
+        q = step_toward(q, target, limits, dt)
+        steps += 1
+    assert steps == pytest.approx(1.0 / (0.5 * 0.01), abs=1)
+
+
+PUMA = load_preset('puma560')
+
+
+@pytest.mark.parametrize('names, times, positions, velocities, words', [
+    ([], [1.0], [[]], [[]], 'no joint_names'),
+    (['joint1', 'elbow'], [1.0], [[0.0, 0.0]], [[]], 'unknown joint(s) elbow'),
+    (['joint1', 'joint1'], [1.0], [[0.0, 0.0]], [[]], 'joint(s) named twice: joint1'),
+    (['joint1'], [], [], [], 'no points'),
+    (['joint1', 'joint2'], [1.0], [[0.0]], [[]], 'point 0: 1 positions for 2 joints'),
+    (['joint1'], [1.0], [[0.0]], [[1.0, 2.0]], 'point 0: 2 velocities for 1 joints'),
+    (['joint1'], [1.0, 2.0], [[0.0], [math.nan]], [[], []], 'point 1: a time, position'),
+    (['joint1'], [1.0, 1.0], [[0.0], [0.1]], [[], []],
+     'point 1: time_from_start 1 s is not after point 0 (1 s)'),
+    (['joint1'], [-0.5], [[0.0]], [[]], 'point 0: time_from_start -0.5 s is negative'),
+])
+def test_malformed_trajectories_are_refused_with_a_reason(names, times, positions,
+                                                          velocities, words):
+    with pytest.raises(TrajectoryRefused) as refusal:
+        Trajectory(PUMA, names, times, positions, velocities)
+    assert words in str(refusal.value)
+
+
+def test_linear_interpolation_from_the_start_through_every_point():
+    trajectory = Trajectory(PUMA, ['joint2', 'joint1'], [1.0, 3.0],
+                            [[0.4, -0.2], [0.0, 0.6]], [[], []])
+    np.testing.assert_array_equal(trajectory.joints, [1, 0])
+    assert trajectory.velocities is None and trajectory.duration == 3.0
+    start = np.array([0.0, 0.0])
+    np.testing.assert_allclose(trajectory.setpoint(-1.0, start), start)
+    np.testing.assert_allclose(trajectory.setpoint(0.5, start), [0.2, -0.1])
+    np.testing.assert_allclose(trajectory.setpoint(1.0, start), [0.4, -0.2])
+    np.testing.assert_allclose(trajectory.setpoint(2.0, start), [0.2, 0.2])
+    np.testing.assert_allclose(trajectory.setpoint(9.0, start), [0.0, 0.6])
+
+
+def test_cubic_interpolation_passes_the_points_with_their_velocities():
+    trajectory = Trajectory(PUMA, ['joint1'], [1.0, 2.0], [[0.5], [1.0]], [[0.8], [0.0]])
+    start = np.array([0.0])
+    assert trajectory.velocities is not None
+    h = 1e-6
+    for t, position, velocity in ((1.0, 0.5, 0.8), (2.0 - h, 1.0, 0.0)):
+        assert trajectory.setpoint(t, start)[0] == pytest.approx(position, abs=1e-5)
+        slope = (trajectory.setpoint(t + h, start) - trajectory.setpoint(t - h, start)) / (2 * h)
+        assert slope[0] == pytest.approx(velocity, abs=1e-4)
+    # the first segment leaves the start at rest
+    slope = (trajectory.setpoint(2 * h, start) - trajectory.setpoint(h, start)) / h
+    assert abs(slope[0]) < 1e-4
+
+
+def test_points_outside_the_limits_are_clamped_and_named():
+    trajectory = Trajectory(PUMA, ['joint5'], [1.0, 2.0], [[0.5], [3.0]], [[], []])
+    upper = PUMA.upper[4]
+    np.testing.assert_allclose(trajectory.positions[:, 0], [0.5, upper])
+    assert len(trajectory.clamped) == 1
+    assert trajectory.clamped[0].startswith(f'joint5 by up to {3.0 - upper:.6g}')
