@@ -209,7 +209,7 @@ class DhSimNode(Node):
         self.declare_parameter('show_frames', False, _descriptor('show_frames'))
         self.declare_parameter('show_readout', True, _descriptor('show_readout'))
         self.declare_parameter('workspace_samples', DEFAULT_SAMPLES,
-                               _descriptor('workspace_samples'))
+                               _descriptor('workspace_samples', **dynamic))
         self.declare_parameter('max_joint_velocity', 0.0,
                                _descriptor('max_joint_velocity', **dynamic))
         self.declare_parameter('sim_rate', 100.0, _descriptor('sim_rate', read_only=True,

@@ -113,18 +113,18 @@ def robot_from_parameters(params):
     (and the joint) for anything that does not describe a robot.
     """
     unit = params.get('angle_unit', 'radian')
-    if unit not in _ANGLE_UNITS:
+    if not isinstance(unit, str) or unit not in _ANGLE_UNITS:
         raise ValueError(f"angle_unit: {unit!r} is unknown, expected 'radian' or 'degree'")
     scale = _ANGLE_UNITS[unit]
     joint_types = params.get('joint_types')
-    if joint_types is None or isinstance(joint_types, (str, bytes)):
-        raise ValueError('joint_types: missing; give one entry per joint, '
+    if not isinstance(joint_types, (list, tuple)):
+        raise ValueError('joint_types: missing or not a list; give one entry per joint, '
                          "'revolute' or 'prismatic'")
     joint_types = list(joint_types)
     table = {}
     for field in ('theta', 'd', 'a', 'alpha', 'joint_min', 'joint_max'):
         value = params.get(field)
-        table[field] = None if value is None else list(value)
+        table[field] = list(value) if isinstance(value, (list, tuple)) else value
     if scale != 1.0:
         revolute = [t == REVOLUTE for t in joint_types]
         for field in ('theta', 'alpha'):
@@ -135,8 +135,13 @@ def robot_from_parameters(params):
                                 _triple(params, 'base_rpy', scale))
     tool = xyz_rpy_to_transform(_triple(params, 'tool_xyz', 1.0),
                                 _triple(params, 'tool_rpy', scale))
-    return Robot(joint_types=joint_types, joint_names=params.get('joint_names') or None,
-                 convention=params.get('convention', STANDARD) or STANDARD,
+    names = params.get('joint_names')
+    if isinstance(names, (list, tuple)) and len(names) == 0:
+        names = None
+    convention = params.get('convention')
+    if convention is None or (isinstance(convention, str) and not convention):
+        convention = STANDARD
+    return Robot(joint_types=joint_types, joint_names=names, convention=convention,
                  base=base, tool=tool, **table)
 
 

@@ -32,6 +32,7 @@ REVOLUTE = 'revolute'
 PRISMATIC = 'prismatic'
 JOINT_TYPES = (REVOLUTE, PRISMATIC)
 TABLE_FIELDS = ('theta', 'd', 'a', 'alpha', 'joint_min', 'joint_max')
+MAGNITUDE_LIMIT = 1e6  # m or rad: far beyond any robot, and no overflow in any product
 
 
 def _joint_label(index, names):
@@ -43,7 +44,7 @@ def _joint_label(index, names):
 
 def _as_float_array(field, values, names):
     """Return ``values`` as a 1-D float array, or raise ValueError naming the field and joint."""
-    if isinstance(values, (str, bytes)) or np.ndim(values) != 1:
+    if isinstance(values, (str, bytes, dict)) or not hasattr(values, '__len__'):
         raise ValueError(f'{field}: expected a list of numbers, got {values!r}')
     out = np.empty(len(values))
     for i, value in enumerate(values):
@@ -55,6 +56,9 @@ def _as_float_array(field, values, names):
             raise ValueError(f'{_joint_label(i, names)}: {field} is not a number: {value!r}')
         if not math.isfinite(out[i]):
             raise ValueError(f'{_joint_label(i, names)}: {field} is {out[i]}, must be finite')
+        if abs(out[i]) > MAGNITUDE_LIMIT:
+            raise ValueError(f'{_joint_label(i, names)}: {field} is {out[i]:g}, beyond the '
+                             f'{MAGNITUDE_LIMIT:g} (m or rad) a table may hold')
     return out
 
 
@@ -70,6 +74,8 @@ def _as_transform(field, transform):
         raise ValueError(f'{field}: expected a 4x4 homogeneous transform, got shape {t.shape}')
     if not np.all(np.isfinite(t)):
         raise ValueError(f'{field}: contains NaN or inf')
+    if np.abs(t[:3, 3]).max() > MAGNITUDE_LIMIT:
+        raise ValueError(f'{field}: a translation beyond {MAGNITUDE_LIMIT:g} m')
     if not is_rigid_transform(t):
         raise ValueError(f'{field}: not a rigid transform (rotation not orthonormal with det +1,'
                          ' or last row not 0 0 0 1)')
@@ -88,15 +94,17 @@ class Robot:
 
     def __init__(self, joint_types, theta, d, a, alpha, joint_min, joint_max,
                  joint_names=None, convention=STANDARD, base=None, tool=None):
-        if convention not in CONVENTIONS:
+        if not isinstance(convention, str) or convention not in CONVENTIONS:
             raise ValueError(f'convention: unknown D-H convention {convention!r}, '
                              f"expected one of {', '.join(CONVENTIONS)}")
-        if isinstance(joint_types, (str, bytes)) or joint_types is None:
+        if not isinstance(joint_types, (list, tuple, np.ndarray)):
             raise ValueError(f'joint_types: expected a list of joint types, got {joint_types!r}')
         joint_types = list(joint_types)
         dof = len(joint_types)
         if dof == 0:
             raise ValueError('joint_types: the robot has no joints; give at least one')
+        if joint_names is not None and not isinstance(joint_names, (list, tuple, np.ndarray)):
+            raise ValueError(f'joint_names: expected a list of names, got {joint_names!r}')
         if joint_names is None or len(joint_names) == 0:
             joint_names = [f'joint{i + 1}' for i in range(dof)]
         else:
@@ -118,7 +126,7 @@ class Robot:
                                  f"{joint_type!r} is unknown, expected 'revolute' or 'prismatic'")
         columns = {}
         for field, values in zip(TABLE_FIELDS, (theta, d, a, alpha, joint_min, joint_max)):
-            if values is None or isinstance(values, (str, bytes)) or np.ndim(values) != 1:
+            if not hasattr(values, '__len__') or isinstance(values, (str, bytes, dict)):
                 raise ValueError(f'{field}: expected a list of {dof} numbers, got {values!r}')
             if len(values) != dof:
                 raise ValueError(f'{field}: {len(values)} values for {dof} joints '

@@ -6,15 +6,20 @@ import os
 import re
 import time
 
+from builtin_interfaces.msg import Duration
 from dh_robot_sim import load_preset, PRESETS
+from dh_robot_sim.commands import CommandRefused, interpret_command
 from dh_robot_sim.kinematics import matrix_to_quaternion, quaternion_to_matrix
 from dh_robot_sim.node import DhSimNode, StartupError
 from geometry_msgs.msg import PoseStamped
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 import rclpy
 from rclpy.parameter import Parameter
 from ros_harness import Probe
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker
 import yourdfpy
 
@@ -313,8 +318,7 @@ def test_bad_workspace_samples_are_refused(sim, value):
     node, _ = sim()
     result = node.set_parameters([Parameter('workspace_samples', value=value)])[0]
     assert not result.successful
-    # rclpy itself refuses a value of another type, naming the expected INTEGER.
-    assert 'integer' in result.reason.lower()
+    assert result.reason == 'workspace_samples must be an integer of at least 1'
     assert node.get_parameter('workspace_samples').value == 20000
 
 
@@ -424,8 +428,6 @@ def test_bad_max_joint_velocity_at_start_up_is_one_line(context):
 
 def trajectory_message(names, points):
     """Return a JointTrajectory of (seconds, positions, velocities) points."""
-    from builtin_interfaces.msg import Duration
-    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
     message = JointTrajectory(joint_names=list(names))
     for seconds, positions, velocities in points:
         message.points.append(JointTrajectoryPoint(
@@ -511,3 +513,82 @@ def test_save_defaults_to_ros_home_by_robot_name_and_reports_failure(sim, tmp_pa
     node.set_parameters([Parameter('save_path', value=str(blocker / 'robot.yaml'))])
     answer = probe.call('save')
     assert not answer.success and answer.message.startswith('save failed: ')
+
+
+# ----------------------------------------------------------------------------- fuzzing
+@pytest.fixture(scope='module')
+def fuzz_node():
+    """Yield one puma560 node in a Context of its own, for many hypothesis examples."""
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = DhSimNode(context=ctx, parameter_overrides=[Parameter('preset', value='puma560')])
+    yield node
+    node.destroy_node()
+    rclpy.try_shutdown(context=ctx)
+
+
+any_float = st.floats(allow_nan=True, allow_infinity=True, width=64)
+joint_name = st.one_of(st.sampled_from([f'joint{i}' for i in range(1, 8)]),
+                       st.text(max_size=8))
+
+
+def assert_sane(node):
+    """Assert the state is finite, inside the limits, and gives finite poses."""
+    assert node.q.shape == (6,) and np.all(np.isfinite(node.q))
+    assert np.all(node.q >= node.robot.lower) and np.all(node.q <= node.robot.upper)
+    assert np.all(np.isfinite(node.robot.fk(node.q)))
+    assert math.isfinite(node.robot.manipulability(node.q))
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(joint_name, max_size=8), st.lists(any_float, max_size=8))
+def test_fuzzed_joint_commands_are_applied_or_refused_never_worse(fuzz_node, names, positions):
+    before = fuzz_node.q.copy()
+    message = JointState(name=names, position=positions)
+    try:
+        expected = interpret_command(fuzz_node.robot, before, names, positions).q
+    except CommandRefused:
+        expected = before
+    fuzz_node._on_command(message)
+    assert_sane(fuzz_node)
+    np.testing.assert_array_equal(fuzz_node.q, expected)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(joint_name, max_size=4),
+       st.lists(st.tuples(any_float, st.lists(any_float, max_size=4),
+                          st.lists(any_float, max_size=4)), max_size=4))
+def test_fuzzed_trajectories_are_taken_or_refused(fuzz_node, names, points):
+    message = JointTrajectory(joint_names=names)
+    for seconds, positions, velocities in points:
+        finite = seconds if math.isfinite(seconds) else 0.0
+        whole = int(max(-2 ** 31, min(2 ** 31 - 1, math.floor(finite))))
+        message.points.append(JointTrajectoryPoint(
+            positions=positions, velocities=velocities,
+            time_from_start=Duration(sec=whole, nanosec=int((finite - math.floor(finite)) * 1e9)
+                                     % 10 ** 9)))
+    fuzz_node._on_trajectory(message)
+    if fuzz_node._trajectory is not None:
+        trajectory = fuzz_node._trajectory[0]
+        assert np.all(np.isfinite(trajectory.positions))
+        for elapsed in (0.0, 0.5 * trajectory.duration, trajectory.duration + 1.0):
+            values = trajectory.setpoint(elapsed, fuzz_node.q[trajectory.joints])
+            assert np.all(np.isfinite(values))
+        fuzz_node._on_motion_timer()
+    fuzz_node._trajectory = None
+    assert_sane(fuzz_node)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(any_float, min_size=7, max_size=7), st.sampled_from(['', 'world', 'map']))
+def test_fuzzed_target_poses_move_exactly_or_not_at_all(fuzz_node, values, frame):
+    before = fuzz_node.q.copy()
+    message = PoseStamped()
+    message.header.frame_id = frame
+    p, o = message.pose.position, message.pose.orientation
+    p.x, p.y, p.z, o.x, o.y, o.z, o.w = values
+    fuzz_node._on_target_pose(message)
+    assert_sane(fuzz_node)
+    if not np.array_equal(fuzz_node.q, before):
+        reached = fuzz_node.robot.fk(fuzz_node.q)[:3, 3]
+        np.testing.assert_allclose(reached, values[:3], atol=1e-9)

@@ -204,3 +204,51 @@ def test_fk_batch_crosses_block_boundaries():
     for i in (0, 1023, 1024, 2047, 2048, 2499):
         np.testing.assert_allclose(batch[i], robot.fk(qs[i]), atol=1e-12)
     assert robot.fk_batch(np.zeros((0, 6))).shape == (0, 4, 4)
+
+
+# ----------------------------------------------------------------------------- fuzzing
+junk = st.one_of(st.none(), st.booleans(), st.integers(-10 ** 20, 10 ** 20),
+                 st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=5),
+                 st.lists(st.floats(-2.0, 2.0), max_size=3), st.just({'a': 1}))
+columns = st.one_of(junk, st.lists(st.one_of(st.floats(-4.0, 4.0), junk), max_size=7),
+                    hnp.arrays(float, st.integers(0, 7), elements=st.floats(-4.0, 4.0)))
+names = st.one_of(st.none(), st.lists(st.one_of(st.text(max_size=4), junk), max_size=7))
+types = st.one_of(junk, st.lists(st.one_of(st.sampled_from(['revolute', 'prismatic']), junk),
+                                 max_size=7))
+transforms = st.one_of(st.none(), junk, hnp.arrays(float, st.sampled_from([(4, 4), (3, 3), 4]),
+                                                   elements=st.floats(allow_nan=True)))
+
+
+@settings(max_examples=600, deadline=None)
+@given(types, columns, columns, columns, columns, columns, columns, names,
+       st.one_of(st.sampled_from(['standard', 'modified']), junk), transforms, transforms)
+def test_arbitrary_tables_give_a_robot_or_a_value_error_and_never_a_nan(
+        joint_types, theta, d, a, alpha, joint_min, joint_max, joint_names, convention, base,
+        tool):
+    try:
+        robot = Robot(joint_types, theta, d, a, alpha, joint_min, joint_max, joint_names,
+                      convention, base, tool)
+    except ValueError as error:
+        assert str(error).strip()
+        return
+    rng = np.random.default_rng(0)
+    for q in (robot.home, robot.random(rng), robot.lower, robot.upper):
+        assert np.all(np.isfinite(robot.fk(q)))
+        assert np.all(np.isfinite(robot.frames(q)))
+        assert np.all(np.isfinite(robot.jacobian(q)))
+    assert np.all(np.isfinite(robot.fk_batch(np.array([robot.home, robot.upper]))))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.dictionaries(st.sampled_from(['joint_types', 'theta', 'd', 'a', 'alpha', 'joint_min',
+                                        'joint_max', 'joint_names', 'convention', 'base_xyz',
+                                        'base_rpy', 'tool_xyz', 'tool_rpy', 'angle_unit']),
+                       st.one_of(columns, types, names)))
+def test_arbitrary_parameter_mappings_give_a_robot_or_a_value_error(parameters):
+    from dh_robot_sim.presets import robot_from_parameters
+    try:
+        robot = robot_from_parameters(parameters)
+    except ValueError as error:
+        assert str(error).strip()
+        return
+    assert np.all(np.isfinite(robot.fk(robot.home)))
