@@ -52,14 +52,15 @@ class MarkerSpec:
     'TRIANGLE_LIST', 'TEXT_VIEW_FACING'); pose: 4x4 world <- marker; scale: (x, y, z) in
     m; color: (r, g, b, a); points: K x 3 in the marker frame, or None; text: str or None;
     moving_points: True when the points change with q (otherwise only the pose does);
-    colors: one (r, g, b, a) per point, or None for ``color`` throughout.
+    colors: one (r, g, b, a) per point, or None for ``color`` throughout; static: True when
+    nothing about it changes with q (the room, the base), so a move need not resend it.
     """
 
     __slots__ = ('ns', 'id', 'kind', 'pose', 'scale', 'color', 'points', 'text',
-                 'moving_points', 'colors')
+                 'moving_points', 'colors', 'static')
 
     def __init__(self, ns, marker_id, kind, pose, scale, color, points=None, text=None,
-                 moving_points=False, colors=None):
+                 moving_points=False, colors=None, static=False):
         self.ns = ns
         self.id = marker_id
         self.kind = kind
@@ -70,6 +71,7 @@ class MarkerSpec:
         self.text = text
         self.moving_points = moving_points
         self.colors = colors
+        self.static = static
 
     def __repr__(self):
         """Return ns/id and kind."""
@@ -211,7 +213,7 @@ class RobotScene:
                                 (self.link_width,) * 3, LINK_GREY, link_points,
                                 moving_points=True))
         specs.append(MarkerSpec('base', 0, 'TRIANGLE_LIST', robot.base, (1.0, 1.0, 1.0),
-                                GREEN, self.cone))
+                                GREEN, self.cone, static=True))
         g = self.gripper
         for k, (offset, scale) in enumerate((
                 ((0.0, 0.0, 0.1 * g), (0.25 * g, 1.0 * g, 0.2 * g)),
@@ -231,7 +233,7 @@ class RobotScene:
                                 np.array([p for s in shadows for p in (point, s)]),
                                 moving_points=True))
         specs.append(MarkerSpec('room', 0, 'LINE_LIST', IDENTITY, (0.003 * self.size,) * 3,
-                                ROOM_GREY, self.room_lines))
+                                ROOM_GREY, self.room_lines, static=True))
         if self.show_frames:
             length = 0.1 * self.size
             axis_points = np.array([[0, 0, 0], [length, 0, 0], [0, 0, 0], [0, length, 0],

@@ -142,8 +142,8 @@ class DhSimNode(Node):
         try:
             self._declare_parameters()
             robot = self._robot_from_parameters()
-            self._velocity_limits = velocity_limits(
-                self.get_parameter('max_joint_velocity').value, robot.dof)
+            self._set_velocity_limits(velocity_limits(
+                self.get_parameter('max_joint_velocity').value, robot.dof))
         except ValueError as error:
             self.destroy_node()
             raise StartupError(str(error))
@@ -158,6 +158,8 @@ class DhSimNode(Node):
         self._pending_preset = None
         self._preset_timer = None
         self._frame_id = self.get_parameter('frame_id').value
+        self._matrix_layout = [MultiArrayDimension(label='rows', size=4, stride=16),
+                               MultiArrayDimension(label='cols', size=4, stride=4)]
 
         self._state_pub = self.create_publisher(JointState, 'joint_states', 10)
         self._pose_pub = self.create_publisher(PoseStamped, 'end_effector_pose', 10)
@@ -181,8 +183,7 @@ class DhSimNode(Node):
         self.add_on_set_parameters_callback(self._on_parameters)
 
         self._install(robot, self._robot_parameters())
-        self._motion_timer = self.create_timer(self._sim_period, self._on_motion_timer)
-        self._motion_timer.cancel()
+        self._motion_timer = None
         self._state_timer = self.create_timer(
             1.0 / self.get_parameter('publish_rate').value, self._publish_state)
         self._marker_timer = self.create_timer(
@@ -263,7 +264,7 @@ class DhSimNode(Node):
         if preset is not None:
             self._schedule_preset(preset)
         if limits is not None:
-            self._velocity_limits = limits
+            self._set_velocity_limits(limits)
         return SetParametersResult(successful=True)
 
     def _schedule_preset(self, values):
@@ -285,6 +286,7 @@ class DhSimNode(Node):
     def _install(self, robot, parameters):
         """Make ``robot`` (built from ``parameters``) the simulated robot, at home; publish it."""
         self.robot = robot
+        self._joint_names = list(robot.joint_names)
         self._installed_parameters = parameters
         self.q = robot.home.copy()
         self._goal = None
@@ -303,14 +305,9 @@ class DhSimNode(Node):
             self._workspace_shown = False
 
     def _publish_state(self):
-        """Publish joint_states, end_effector_pose and end_effector_transform for self.q."""
+        """Publish end_effector_pose, joint_states, the transform and manipulability for q."""
         stamp = self.get_clock().now().to_msg()
-        state = JointState()
-        state.header.stamp = stamp
-        state.name = list(self.robot.joint_names)
-        state.position = self.q.tolist()
-        self._state_pub.publish(state)
-        transform = self.robot.fk(self.q)
+        transform, jacobian = self.robot.pose_and_jacobian(self.q)
         pose = PoseStamped()
         pose.header.stamp = stamp
         pose.header.frame_id = self._frame_id
@@ -319,12 +316,20 @@ class DhSimNode(Node):
         orientation.x, orientation.y, orientation.z, orientation.w = \
             matrix_to_quaternion(transform[:3, :3]).tolist()
         self._pose_pub.publish(pose)
-        matrix = Float64MultiArray()
-        matrix.layout.dim = [MultiArrayDimension(label='rows', size=4, stride=16),
-                             MultiArrayDimension(label='cols', size=4, stride=4)]
-        matrix.data = transform.ravel().tolist()
-        self._transform_pub.publish(matrix)
-        self._manipulability_pub.publish(Float64(data=self.robot.manipulability(self.q)))
+        state = JointState()
+        state.header.stamp = stamp
+        state.name = self._joint_names
+        state.position = self.q.tolist()
+        self._state_pub.publish(state)
+        # These two cost a fifth of a command; a controller streaming at 1 kHz rarely reads them.
+        if self._transform_pub.get_subscription_count():
+            matrix = Float64MultiArray()
+            matrix.layout.dim = self._matrix_layout
+            matrix.data = transform.ravel().tolist()
+            self._transform_pub.publish(matrix)
+        if self._manipulability_pub.get_subscription_count():
+            self._manipulability_pub.publish(
+                Float64(data=self.robot.manipulability(self.q, jacobian=jacobian)))
 
     def _move_to(self, q):
         """Take configuration ``q`` (inside the limits) and publish the new state."""
@@ -335,7 +340,7 @@ class DhSimNode(Node):
     def _command_to(self, q):
         """Take ``q`` (inside the limits) as the new target: at once, or at the speed limits."""
         self._trajectory = None
-        if np.all(np.isinf(self._velocity_limits)):
+        if self._instantaneous:
             self._goal = None
             self._move_to(q)
         else:
@@ -417,11 +422,22 @@ class DhSimNode(Node):
         self._wake_motion()
 
     # ------------------------------------------------------------------ motion
+    def _set_velocity_limits(self, limits):
+        """Take per-joint speed limits (inf = none) for the motion toward targets."""
+        self._velocity_limits = limits
+        self._instantaneous = bool(np.all(np.isinf(limits)))
+
     def _wake_motion(self):
-        """Start the sim_rate motion timer, if it is not running."""
-        if self._motion_timer.is_canceled():
+        """Create the sim_rate motion timer, if it is not running."""
+        if self._motion_timer is None:
             self._last_step = time.monotonic() - self._sim_period
-            self._motion_timer.reset()
+            self._motion_timer = self.create_timer(self._sim_period, self._on_motion_timer)
+
+    def _stop_motion_timer(self):
+        """Destroy the motion timer: nothing moves until the next target."""
+        if self._motion_timer is not None:
+            self.destroy_timer(self._motion_timer)
+            self._motion_timer = None
 
     def _on_motion_timer(self):
         """Step toward the goal, or along the trajectory, within the speed limits."""
@@ -439,7 +455,7 @@ class DhSimNode(Node):
         elif self._goal is not None:
             desired = self._goal
         else:
-            self._motion_timer.cancel()
+            self._stop_motion_timer()
             return
         q = step_toward(self.q, desired, self._velocity_limits, dt)
         if not np.array_equal(q, self.q):
@@ -447,31 +463,41 @@ class DhSimNode(Node):
         if np.array_equal(q, desired) and (self._trajectory is None or finished):
             self._goal = None
             self._trajectory = None
-            self._motion_timer.cancel()
+            self._stop_motion_timer()
 
     # ------------------------------------------------------------------ markers
     def _on_marker_timer(self):
-        """Publish markers when the state changed, and at least once a second."""
-        if self._markers_dirty or time.monotonic() - self._last_marker_time \
-                >= MARKER_REFRESH_PERIOD:
-            self._publish_markers(rebuild=False)
+        """Publish the moving markers after a move, and every marker at least once a second."""
+        whole = time.monotonic() - self._last_marker_time >= MARKER_REFRESH_PERIOD
+        if self._markers_dirty or whole:
+            self._publish_markers(rebuild=False, whole=whole)
 
-    def _publish_markers(self, rebuild):
-        """Publish robot_markers; on ``rebuild`` a DELETEALL first and new messages."""
+    def _publish_markers(self, rebuild, whole=True):
+        """
+        Publish robot_markers: on ``rebuild`` a DELETEALL first and new messages.
+
+        Otherwise the messages are updated in place; unless ``whole``, the static ones (room,
+        base) are left out, since RViz keeps a marker until it is replaced or deleted. A
+        late joiner thus has the whole robot within MARKER_REFRESH_PERIOD.
+        """
         specs = self._scene.markers(self.q)
         if rebuild or self._marker_messages is None:
             self._marker_messages = [self._marker_message(spec) for spec in specs]
             markers = [self._delete_all()] + self._marker_messages
+            whole = True
         else:
+            markers = []
             for message, spec in zip(self._marker_messages, specs):
-                self._update_marker(message, spec, spec.moving_points)
-            markers = self._marker_messages
+                if whole or not spec.static:
+                    self._update_marker(message, spec, spec.moving_points)
+                    markers.append(message)
         stamp = self.get_clock().now().to_msg()
         for marker in markers:
             marker.header.stamp = stamp
         self._marker_pub.publish(MarkerArray(markers=markers))
         self._markers_dirty = False
-        self._last_marker_time = time.monotonic()
+        if whole:
+            self._last_marker_time = time.monotonic()
 
     def _delete_all(self):
         """Return a DELETEALL Marker in frame_id."""
@@ -537,7 +563,7 @@ class DhSimNode(Node):
             response.message = f'set refused, the running robot is unchanged: {error}'
             self.get_logger().warning(response.message)
             return response
-        self._velocity_limits = limits
+        self._set_velocity_limits(limits)
         self._install(robot, parameters)
         response.success = True
         response.message = f'set: {robot!r}, home {self._describe(self.q)}'

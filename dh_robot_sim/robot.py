@@ -399,23 +399,29 @@ class Robot:
         """
         return self._pose_and_jacobian(self._as_configuration(q).tolist())[1]
 
-    def manipulability(self, q, axes=None):
+    def pose_and_jacobian(self, q):
+        """Return (fk(q), jacobian(q)) from one pass along the chain: 4x4 (m) and 6 x dof."""
+        return self._pose_and_jacobian(self._as_configuration(q).tolist())
+
+    def manipulability(self, q, axes=None, jacobian=None):
         """
         Return Yoshikawa's manipulability at ``q``: sqrt(det(J J^T)), 0 at a singularity.
 
-        J is the world Jacobian, or its rows for ``axes``: 'all' (the default for six or
-        more joints), 'translation' (the default for fewer, the task their IK solves) or
-        'rotation'. With fewer joints than rows, sqrt(det(J^T J)). Either way it is the
-        product of J's singular values; a planar two-link arm gives a1 a2 |sin q2|.
+        J is the world Jacobian (``jacobian``, when already computed at q), or its rows for
+        ``axes``: 'all' (the default for six or more joints), 'translation' (the default
+        for fewer, the task their IK solves) or 'rotation'. With fewer joints than rows,
+        sqrt(det(J^T J)). Either way it is the product of J's singular values; a planar
+        two-link arm gives a1 a2 |sin q2|.
         """
         if axes is None:
             axes = 'all' if self.dof >= 6 else 'translation'
-        rows = {'all': slice(0, 6), 'translation': slice(0, 3), 'rotation': slice(3, 6)}
-        if axes not in rows:
+        rows = _JACOBIAN_ROWS.get(axes)
+        if rows is None:
             raise ValueError(f"manipulability: axes must be 'all', 'translation' or "
                              f"'rotation', got {axes!r}")
-        jacobian = self.jacobian(q)[rows[axes]]
-        return float(np.prod(np.linalg.svd(jacobian, compute_uv=False)))
+        j = (self.jacobian(q) if jacobian is None else jacobian)[rows]
+        gram = j @ j.T if j.shape[0] <= j.shape[1] else j.T @ j
+        return math.sqrt(max(float(np.linalg.det(gram)), 0.0))
 
     def ik(self, target, q0=None, position_only=None, **options):
         """
@@ -488,6 +494,7 @@ class Robot:
 
 
 _BATCH_BLOCK = 4096
+_JACOBIAN_ROWS = {'all': slice(0, 6), 'translation': slice(0, 3), 'rotation': slice(3, 6)}
 
 
 def _rotate_about_z(x, y, c, s, t1, t2):

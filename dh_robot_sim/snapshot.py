@@ -251,7 +251,9 @@ def live_view(namespace='', timeout=5.0, with_workspace=False, ros_args=None):
         markers_sub = node.create_subscription(MarkerArray, 'robot_markers', arrays.append,
                                                latched)
         pose_sub = node.create_subscription(PoseStamped, 'end_effector_pose', poses.append, 10)
-        spin_until(lambda: arrays, markers_sub.topic_name)
+        # A move resends only the moving markers; the whole robot comes at least once a second.
+        spin_until(lambda: any(m.ns == 'room' for a in arrays for m in a.markers),
+                   markers_sub.topic_name)
         spin_until(lambda: poses, pose_sub.topic_name)
         title = f'live: {node.get_namespace()}'
     finally:

@@ -231,7 +231,10 @@ def test_markers_are_latched_with_deleteall_first(sim):
     count = len(probe.markers)
     assert probe.spin_until(lambda: len(probe.markers) > count)
     moved = probe.markers[-1].markers
-    assert [(m.ns, m.id) for m in moved] == [(m.ns, m.id) for m in first[1:]]
+    keys = [(m.ns, m.id) for m in first[1:]]
+    moving = [key for key in keys if key[0] not in ('room', 'base')]
+    # only what moves, unless this was the whole refresh of each second
+    assert [(m.ns, m.id) for m in moved] in (moving, keys)
     links = next(m for m in moved if m.ns == 'links')
     origins = node.robot.frames(node.q)[:, :3, 3]
     np.testing.assert_allclose([(p.x, p.y, p.z) for p in links.points[1::2]], origins[1:],
@@ -239,6 +242,23 @@ def test_markers_are_latched_with_deleteall_first(sim):
     red = next(m for m in moved if m.ns == 'projection' and m.id == 0)
     np.testing.assert_allclose([red.pose.position.x, red.pose.position.y, red.pose.position.z],
                                node.robot.fk(node.q)[:3, 3], atol=1e-12)
+
+
+def test_a_late_joiner_after_moves_has_the_whole_robot_within_a_second(sim, context):
+    node, probe = sim(preset='puma560')
+    for value in (0.2, 0.4, 0.6):
+        probe.command_and_wait(['joint1'], [value])
+    late = Probe(context)
+    try:
+        assert late.spin_until(lambda: late.markers)
+        start = time.monotonic()
+        assert late.spin_until(lambda: any(m.ns == 'room' for a in late.markers
+                                           for m in a.markers), timeout=3.0)
+        assert time.monotonic() - start < 1.5
+        standing = {(m.ns, m.id) for a in late.markers for m in a.markers}
+        assert {('base', 0), ('room', 0), ('links', 0), ('projection', 0)} <= standing
+    finally:
+        late.close()
 
 
 def test_bad_startup_table_raises_one_line(context):

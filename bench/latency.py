@@ -1,0 +1,137 @@
+"""
+Command-to-pose latency across processes: dh_sim_node against a bare rclpy node, same run.
+
+    python bench/latency.py [rounds] [commands per round]
+
+Three processes: this driver, dh_sim_node (puma560, markers on with every frame drawn)
+under /sim, and a bare rclpy node under /bare that turns each JointState into a PoseStamped
+and does nothing else. The driver sends one command, times the arrival of the pose it
+produces, then sends the next; rounds alternate between the two nodes (and which goes
+first), so both see the same machine load. Goal: median at most 1.5x the bare node's
+(aim 1.2x), p99 at most 2x, nothing lost.
+"""
+
+import sys
+import time
+
+from geometry_msgs.msg import PoseStamped
+import harness
+import numpy as np
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from sensor_msgs.msg import JointState
+
+PUMA_LOWER = np.radians([-160.0, -45.0, -225.0, -110.0, -100.0, -266.0])
+PUMA_UPPER = np.radians([160.0, 225.0, 45.0, 170.0, 100.0, 266.0])
+TIMEOUT = 1.0
+GAP = 0.005
+
+
+def bare_node():
+    """Run the baseline: each joint_commands JointState becomes one end_effector_pose."""
+    rclpy.init()
+    node = rclpy.create_node('bare_pose_node')
+    poses = node.create_publisher(PoseStamped, 'end_effector_pose', 10)
+
+    def on_command(message):
+        pose = PoseStamped()
+        pose.header.stamp = node.get_clock().now().to_msg()
+        pose.header.frame_id = 'world'
+        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = message.position[:3]
+        pose.pose.orientation.w = 1.0
+        poses.publish(pose)
+
+    node.create_subscription(JointState, 'joint_commands', on_command, 10)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+class Target:
+    """One node under test: where to send, what pose to expect, the latencies measured."""
+
+    def __init__(self, driver, namespace, expected_position):
+        self.commands = driver.node.create_publisher(JointState, f'{namespace}/joint_commands',
+                                                     10)
+        self.expected_position = expected_position
+        self.latencies = []
+        self.lost = 0
+        self.waiting = None
+        driver.node.create_subscription(PoseStamped, f'{namespace}/end_effector_pose',
+                                        self.on_pose, 10)
+
+    def on_pose(self, message):
+        """Record the latency when the pose awaited arrives."""
+        if self.waiting is None:
+            return
+        expected, sent = self.waiting
+        p = message.pose.position
+        if abs(p.x - expected[0]) < 1e-9 and abs(p.y - expected[1]) < 1e-9 \
+                and abs(p.z - expected[2]) < 1e-9:
+            self.latencies.append(time.perf_counter() - sent)
+            self.waiting = None
+
+
+def run_round(driver, target, configurations):
+    """Send each configuration in turn, waiting for its pose; count the ones that never came."""
+    for q in configurations:
+        message = JointState(name=[f'joint{i}' for i in range(1, 7)], position=q.tolist())
+        target.waiting = (target.expected_position(q), time.perf_counter())
+        target.commands.publish(message)
+        if not driver.spin_until(lambda: target.waiting is None, TIMEOUT):
+            target.lost += 1
+            target.waiting = None
+        pause = time.monotonic() + GAP
+        driver.spin_until(lambda: time.monotonic() > pause, 1.0)
+
+
+def main():
+    if '--bare' in sys.argv:
+        return bare_node()
+    rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 20
+    per_round = int(sys.argv[2]) if len(sys.argv) > 2 else 100
+    from dh_robot_sim import load_preset
+    puma = load_preset('puma560')
+    simulator = harness.Process.simulator('-r', '__ns:=/sim', '-p', 'preset:=puma560',
+                                          '-p', 'show_frames:=true')
+    bare = harness.Process([sys.executable, __file__, '--bare', '--ros-args',
+                            '-r', '__ns:=/bare'])
+    driver = harness.Driver('latency_driver')
+    try:
+        targets = {'dh_sim_node': Target(driver, '/sim', lambda q: puma.fk(q)[:3, 3]),
+                   'bare node': Target(driver, '/bare', lambda q: q[:3])}
+        for target in targets.values():
+            if not driver.spin_until(lambda: target.commands.get_subscription_count() > 0, 30):
+                harness.fail('a node under test never subscribed')
+        rng = np.random.default_rng(7)
+        for warm_up in targets.values():
+            run_round(driver, warm_up, rng.uniform(PUMA_LOWER, PUMA_UPPER, (20, 6)))
+            warm_up.latencies.clear()
+        order = list(targets.values())
+        for k in range(rounds):
+            for target in (order if k % 2 == 0 else order[::-1]):
+                run_round(driver, target, rng.uniform(PUMA_LOWER, PUMA_UPPER, (per_round, 6)))
+    finally:
+        driver.close()
+        for process in (simulator, bare):
+            process.stop()
+    print(f'command -> pose latency, {rounds} alternating rounds of {per_round} commands, '
+          'puma560 with markers and frames on')
+    figures = {}
+    for name, target in targets.items():
+        figures[name] = harness.percentiles(target.latencies)
+        median, p90, p99, worst = (v * 1e3 for v in figures[name])
+        print(f'{name:>12}: median {median:6.3f} ms, p90 {p90:6.3f}, p99 {p99:6.3f}, '
+              f'max {worst:6.3f}; {len(target.latencies)} received, {target.lost} lost')
+    sim, bare_figures = figures['dh_sim_node'], figures['bare node']
+    print(f'ratio median {sim[0] / bare_figures[0]:.2f}x (goal <= 1.5x, aim 1.2x), '
+          f'p99 {sim[2] / bare_figures[2]:.2f}x (goal <= 2x), '
+          f"lost {targets['dh_sim_node'].lost} (goal 0)")
+
+
+if __name__ == '__main__':
+    main()
