@@ -176,10 +176,12 @@ class DhSimNode(Node):
                                                     self._on_target_pose, 10)
         self._trajectory_sub = self.create_subscription(JointTrajectory, 'joint_trajectory',
                                                         self._on_trajectory, 10)
-        self._services = [self.create_service(Trigger, f'~/{name}', callback) for name, callback
-                          in (('home', self._on_home), ('random', self._on_random),
-                              ('set', self._on_set), ('workspace', self._on_workspace),
-                              ('save', self._on_save))]
+        # Not self._services: rclpy's Node keeps its own list under that name, and the
+        # parameter services would drop out of the wait set.
+        self._trigger_services = [
+            self.create_service(Trigger, f'~/{name}', callback) for name, callback in (
+                ('home', self._on_home), ('random', self._on_random), ('set', self._on_set),
+                ('workspace', self._on_workspace), ('save', self._on_save))]
         self.add_on_set_parameters_callback(self._on_parameters)
 
         self._install(robot, self._robot_parameters())

@@ -102,6 +102,21 @@ class Probe:
         assert self.spin_until(future.done, timeout), f'{name} did not answer'
         return future.result()
 
+    def set_parameters(self, timeout=10.0, **values):
+        """Set simulator parameters through its set_parameters service, as ros2 param does."""
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.parameter import Parameter
+        name = self.prefix + 'dh_sim_node/set_parameters'
+        if name not in self._clients:
+            self._clients[name] = self.node.create_client(SetParameters, name)
+        client = self._clients[name]
+        assert self.spin_until(client.service_is_ready, timeout), f'{name} not available'
+        request = SetParameters.Request(parameters=[
+            Parameter(key, value=value).to_parameter_msg() for key, value in values.items()])
+        future = client.call_async(request)
+        assert self.spin_until(future.done, timeout), f'{name} did not answer'
+        return future.result().results
+
     def close(self):
         """Destroy the probe node and its executor."""
         self.executor.shutdown()

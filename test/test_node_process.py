@@ -91,3 +91,20 @@ def test_integers_from_the_command_line_are_accepted(simulators, context):
         probe.close()
     code, err = simulator.stop()
     assert code == 0, err
+
+
+def test_parameters_are_served_over_dds_as_ros2_param_sets_them(simulators, context):
+    simulator = simulators('-r', '__ns:=/param', '-p', 'preset:=puma560')
+    probe = Probe(context, '/param')
+    try:
+        probe.wait_for_subscriber(timeout=20.0)
+        results = probe.set_parameters(preset='scara', max_joint_velocity=0.0)
+        assert all(result.successful for result in results)
+        refused = probe.set_parameters(theta=['x'])[0]
+        assert not refused.successful and 'theta must be a list of numbers' in refused.reason
+        assert probe.call('set').success
+        assert probe.spin_until(lambda: probe.states and len(probe.states[-1].position) == 4)
+    finally:
+        probe.close()
+    code, err = simulator.stop()
+    assert code == 0, err
