@@ -17,7 +17,7 @@ SOURCES := $(shell find dh_robot_sim config launch resource -type f -not -name '
 ENV := source $(VENV)/bin/activate && source install/setup.bash
 PYTEST_ARGS ?=
 
-.PHONY: test run build venv bench clean lint pictures
+.PHONY: test run build venv bench checks clean lint pictures
 
 venv: $(STAMP)
 
@@ -42,8 +42,17 @@ run: build
 	$(ENV) && exec install/dh_robot_sim/lib/dh_robot_sim/dh_sim_node \
 		--ros-args -p preset:=$(ROBOT)
 
+# Figures (printed, never asserted): see the README's Performance table.
+BENCHMARKS := fk ik latency throughput markers
+# Checks that pass or fail: the long versions here, the short ones in CI (make checks).
+CHECKS := soak many restart
+
 bench: build
-	$(ENV) && for script in bench/*.py; do python "$$script" || exit 1; done
+	$(ENV) && for script in $(BENCHMARKS) $(CHECKS); do python bench/$$script.py || exit 1; done
+
+checks: build
+	$(ENV) && python bench/soak.py --short && python bench/many.py --short \
+		&& python bench/restart.py
 
 # The README's pictures, made with dh_sim_snapshot itself.
 SEED_PRESETS := default puma560 example1 example2 example3
