@@ -30,8 +30,9 @@ def executable(name):
 class Process:
     """A subprocess started by this script; ``stop`` ends it by its pid and reaps it."""
 
-    def __init__(self, command):
-        self.popen = subprocess.Popen(command, stdout=subprocess.DEVNULL,
+    def __init__(self, command, capture=False):
+        self.popen = subprocess.Popen(command,
+                                      stdout=subprocess.PIPE if capture else subprocess.DEVNULL,
                                       stderr=subprocess.PIPE, text=True)
         self.pid = self.popen.pid
 
@@ -60,12 +61,16 @@ class Process:
 
     def kill9(self):
         """End the process with SIGKILL, as a crash would, and reap it."""
+        if self.popen.returncode is not None:
+            return
         if self.alive():
             os.kill(self.pid, signal.SIGKILL)
         self.popen.communicate()
 
     def stop(self, timeout=15.0):
         """End the process with SIGINT (SIGKILL after ``timeout``); return (code, stderr)."""
+        if self.popen.returncode is not None:
+            return self.popen.returncode, ''
         if self.alive():
             self.popen.send_signal(signal.SIGINT)
         try:

@@ -4,12 +4,14 @@ Many robots: namespaced dh_sim_nodes in one graph, each commanded at 100 Hz; a c
     python bench/many.py [robots] [seconds] [rate Hz]     (default 10 30 100)
     python bench/many.py --short                          (CI: 3 robots, 5 s)
 
-Robot k (under /robot<k>) is commanded with joint2 = 0.1 k and joint1 = the command number
-times 1e-4, so every command is distinct and says whom it was for. Passes when every
-robot reports every command it was sent (none lost) and never a joint2 of another robot
-(no cross-talk). Prints the command-to-state latency per robot.
+Robot k runs under /robot<k> and has a driver process of its own (one rclpy driver
+could not take 10 x 110 joint_states a second here). Driver k commands joint2 = 0.1 k and
+joint1 = the command number times 1e-4, so every command is distinct and says whom it was
+for. Passes when every robot reports every command it was sent (none lost) and never a
+joint2 of another robot (no cross-talk). Prints the command-to-state latency per robot.
 """
 
+import json
 import sys
 import time
 
@@ -17,80 +19,95 @@ import harness
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
+PRESETS = ('puma560', 'stanford', 'puma560_modified')  # all name their joints joint1..joint6
 
-def main():
-    arguments = [a for a in sys.argv[1:] if a != '--short']
-    defaults = ['3', '5', '100'] if '--short' in sys.argv else ['10', '30', '100']
-    robots, seconds, rate = (float(a) for a in (arguments + defaults[len(arguments):])[:3])
-    robots = int(robots)
-    presets = ('puma560', 'stanford', 'puma560_modified')  # all name joints joint1..joint6
-    simulators = [harness.Process.simulator('-r', f'__ns:=/robot{k}', '-p',
-                                            f'preset:={presets[k % len(presets)]}')
-                  for k in range(robots)]
-    driver = harness.Driver('many_driver')
-    sent = [{} for _ in range(robots)]
-    received = [{} for _ in range(robots)]
-    strangers = [0] * robots
+
+def drive(k, seconds, rate):
+    """Command /robot<k> at ``rate`` for ``seconds``; print the outcome as one JSON line."""
+    driver = harness.Driver(f'many_driver_{k}')
+    sent, received = {}, {}
+    strangers = 0
+    warm = []
+
+    def on_state(message):
+        nonlocal strangers
+        tick = round(message.position[0] * 1e4)
+        if abs(message.position[1] - 0.1 * k) > 1e-12:
+            strangers += tick != 0
+            return
+        if tick == 0:
+            warm.append(True)
+        received.setdefault(tick, time.perf_counter())
+
     try:
-        publishers = []
-        for k in range(robots):
-            publishers.append(driver.node.create_publisher(JointState,
-                                                           f'/robot{k}/joint_commands', 10))
-
-            def on_state(message, k=k):
-                tick = round(message.position[0] * 1e4)
-                if tick == 0 and abs(message.position[1] - 0.1 * k) < 1e-12:
-                    received[k]['warm'] = True
-                if abs(message.position[1] - 0.1 * k) > 1e-12 and tick:
-                    strangers[k] += 1
-                received[k].setdefault(tick, time.perf_counter())
-
-            driver.node.create_subscription(
-                JointState, f'/robot{k}/joint_states', on_state,
-                QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
-        if not driver.spin_until(lambda: all(p.get_subscription_count() for p in publishers),
-                                 60):
-            harness.fail('not every dh_sim_node subscribed')
-        # warm-up: each robot answers a command (tick 0) before the counted ones begin
-        for k, publisher in enumerate(publishers):
-            for _ in range(30):
-                publisher.publish(JointState(name=['joint1', 'joint2'], position=[0.0, 0.1 * k]))
-                if driver.spin_until(lambda: 'warm' in received[k], 1.0):
-                    break
-            else:
-                harness.fail(f'/robot{k} never answered a command')
-        for r in received:
-            r.clear()
+        publisher = driver.node.create_publisher(JointState, f'/robot{k}/joint_commands', 10)
+        driver.node.create_subscription(JointState, f'/robot{k}/joint_states', on_state,
+                                        QoSProfile(depth=100,
+                                                   reliability=ReliabilityPolicy.RELIABLE))
+        if not driver.spin_until(lambda: publisher.get_subscription_count() > 0, 60):
+            harness.fail(f'/robot{k} never subscribed')
+        for _ in range(30):  # warm-up: the robot answers tick 0 before the counted ones
+            publisher.publish(JointState(name=['joint1', 'joint2'], position=[0.0, 0.1 * k]))
+            if driver.spin_until(lambda: warm, 1.0):
+                break
+        received.clear()
         ticks = int(seconds * rate)
         start = time.perf_counter()
         for tick in range(1, ticks + 1):
-            while time.perf_counter() < start + tick / rate:
-                driver.executor.spin_once(timeout_sec=0.0005)
-            for k, publisher in enumerate(publishers):
-                sent[k][tick] = time.perf_counter()
-                publisher.publish(JointState(name=['joint1', 'joint2'],
-                                             position=[tick * 1e-4, 0.1 * k]))
-        driver.spin_until(lambda: all(ticks in r for r in received), 5.0)
-        alive = [s.alive() for s in simulators]
+            while (wait := start + tick / rate - time.perf_counter()) > 0:
+                driver.executor.spin_once(timeout_sec=wait)
+            sent[tick] = time.perf_counter()
+            publisher.publish(JointState(name=['joint1', 'joint2'],
+                                         position=[tick * 1e-4, 0.1 * k]))
+        driver.spin_until(lambda: ticks in received, 5.0)
     finally:
         driver.close()
+    latencies = [received[t] - sent[t] for t in sent if t in received]
+    print(json.dumps({'sent': len(sent), 'seen': len(latencies), 'strangers': strangers,
+                      'latencies': latencies}))
+
+
+def main():
+    if '--drive' in sys.argv:
+        k, seconds, rate = sys.argv[sys.argv.index('--drive') + 1:][:3]
+        return drive(int(k), float(seconds), float(rate))
+    arguments = [a for a in sys.argv[1:] if a != '--short']
+    defaults = ['3', '5', '100'] if '--short' in sys.argv else ['10', '30', '100']
+    robots, seconds, rate = (arguments + defaults[len(arguments):])[:3]
+    robots = int(robots)
+    simulators = [harness.Process.simulator('-r', f'__ns:=/robot{k}', '-p',
+                                            f'preset:={PRESETS[k % len(PRESETS)]}')
+                  for k in range(robots)]
+    drivers = []
+    try:
+        drivers = [harness.Process([sys.executable, __file__, '--drive', str(k), seconds, rate],
+                                   capture=True) for k in range(robots)]
+        outcomes = [json.loads(d.popen.communicate(timeout=float(seconds) + 120)[0] or 'null')
+                    for d in drivers]
+        alive = [s.alive() for s in simulators]
+    finally:
+        for process in drivers:
+            process.kill9()
         exits = [s.stop()[0] for s in simulators]
-    print(f'{robots} namespaced robots, each commanded at {rate:g} Hz for {seconds:g} s')
-    lost_total = 0
-    for k in range(robots):
-        lost = [t for t in sent[k] if t not in received[k]]
-        lost_total += len(lost)
-        latencies = [received[k][t] - sent[k][t] for t in sent[k] if t in received[k]]
-        median, p90, p99, worst = harness.percentiles(latencies) if latencies else (0, 0, 0, 0)
-        print(f'/robot{k} ({presets[k % len(presets)]}): {len(latencies)} of {len(sent[k])} '
-              f'commands seen, latency median {median * 1e3:.2f} ms, p99 {p99 * 1e3:.2f} ms, '
-              f'max {worst * 1e3:.2f} ms; foreign states {strangers[k]}')
+    print(f'{robots} namespaced robots, each commanded at {rate} Hz for {seconds} s, '
+          'each by a driver process of its own')
+    lost = strangers = 0
+    for k, outcome in enumerate(outcomes):
+        if outcome is None:
+            harness.fail(f'the driver of /robot{k} failed')
+        lost += outcome['sent'] - outcome['seen']
+        strangers += outcome['strangers']
+        median, p90, p99, worst = harness.percentiles(outcome['latencies'] or [0.0])
+        print(f"/robot{k} ({PRESETS[k % len(PRESETS)]}): {outcome['seen']} of "
+              f"{outcome['sent']} commands seen, latency median {median * 1e3:.2f} ms, "
+              f"p99 {p99 * 1e3:.2f} ms, max {worst * 1e3:.2f} ms; foreign states "
+              f"{outcome['strangers']}")
     if not all(alive) or any(code != 0 for code in exits):
         harness.fail(f'a robot did not stay up: alive {alive}, exit codes {exits}')
-    if any(strangers):
-        harness.fail(f"cross-talk: {sum(strangers)} states carried another robot's command")
-    if lost_total:
-        harness.fail(f'{lost_total} commands lost')
+    if strangers:
+        harness.fail(f"cross-talk: {strangers} states carried another robot's command")
+    if lost:
+        harness.fail(f'{lost} commands lost')
     print('many robots: passed')
 
 

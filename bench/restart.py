@@ -45,25 +45,28 @@ class Watcher:
 
 def main():
     first = harness.Process.simulator(*PARAMETERS)
-    watcher = Watcher('restart_first')
+    second = None
     try:
-        if not watcher.driver.spin_until(lambda: watcher.descriptions and watcher.states, 30):
-            harness.fail('the first run never published its robot')
-        before = watcher.descriptions[-1].data
-        watcher.commands.publish(JointState(name=['joint1'], position=[0.8]))
-        if not watcher.driver.spin_until(lambda: watcher.states[-1].position[0] == 0.8, 10):
-            harness.fail('the first run did not move')
-    finally:
-        watcher.driver.close()
-    first.kill9()
-    started = time.monotonic()
-    second = harness.Process.simulator(*PARAMETERS)
-    try:
+        watcher = Watcher('restart_first')
+        try:
+            if not watcher.driver.spin_until(lambda: watcher.descriptions and watcher.states,
+                                             30):
+                harness.fail('the first run never published its robot')
+            before = watcher.descriptions[-1].data
+            watcher.commands.publish(JointState(name=['joint1'], position=[0.8]))
+            if not watcher.driver.spin_until(lambda: watcher.states[-1].position[0] == 0.8, 10):
+                harness.fail('the first run did not move')
+        finally:
+            watcher.driver.close()
+        first.kill9()
+        started = time.monotonic()
+        second = harness.Process.simulator(*PARAMETERS)
         up = harness.Driver('restart_wait')
         commands = up.node.create_publisher(JointState, '/restart/joint_commands', 10)
-        if not up.spin_until(lambda: commands.get_subscription_count() > 0, 30):
-            harness.fail('the second run never came up')
+        came_up = up.spin_until(lambda: commands.get_subscription_count() > 0, 30)
         up.close()
+        if not came_up:
+            harness.fail('the second run never came up')
         came_back = time.monotonic() - started
         late = Watcher('restart_late')
         got_all = late.driver.spin_until(
@@ -72,7 +75,8 @@ def main():
         position = list(late.states[-1].position) if late.states else None
         late.driver.close()
     finally:
-        code, err = second.stop()
+        first.kill9()
+        code, err = second.stop() if second is not None else (None, '')
     print(f'restart: back in {came_back:.2f} s after kill -9; late joiner got '
           f'robot_description {bool(description)}, the whole robot in robot_markers '
           f'{got_all}, joint_states {position}')

@@ -188,8 +188,10 @@ class DhSimNode(Node):
         self._motion_timer = None
         self._state_timer = self.create_timer(
             1.0 / self.get_parameter('publish_rate').value, self._publish_state)
+        # Both marker timers sleep when nothing moves: a node idles on its state timer.
         self._marker_timer = self.create_timer(
             1.0 / self.get_parameter('marker_rate').value, self._on_marker_timer)
+        self._refresh_timer = self.create_timer(MARKER_REFRESH_PERIOD, self._on_refresh_timer)
         self.get_logger().info(
             f'{robot!r}: {", ".join(robot.joint_names)}; commands on '
             f'{self._command_sub.topic_name}')
@@ -296,8 +298,8 @@ class DhSimNode(Node):
         self._scene = RobotScene(robot, show_frames=self.get_parameter('show_frames').value,
                                  show_readout=self.get_parameter('show_readout').value)
         self._marker_messages = None
-        self._markers_dirty = True
-        self._last_marker_time = -math.inf
+        self._markers_dirty = False
+        self._whole_due = False
         urdf = robot_to_urdf(robot, root_link=self._frame_id)
         self._description_pub.publish(String(data=urdf))
         self._publish_markers(rebuild=True)
@@ -336,7 +338,9 @@ class DhSimNode(Node):
     def _move_to(self, q):
         """Take configuration ``q`` (inside the limits) and publish the new state."""
         self.q = q
-        self._markers_dirty = True
+        if not self._markers_dirty:
+            self._markers_dirty = True
+            self._marker_timer.reset()
         self._publish_state()
 
     def _command_to(self, q):
@@ -468,11 +472,18 @@ class DhSimNode(Node):
             self._stop_motion_timer()
 
     # ------------------------------------------------------------------ markers
+    def _on_refresh_timer(self):
+        """Have the marker timer publish every marker: at least once a second."""
+        self._whole_due = True
+        if self._marker_timer.is_canceled():
+            self._marker_timer.reset()
+
     def _on_marker_timer(self):
-        """Publish the moving markers after a move, and every marker at least once a second."""
-        whole = time.monotonic() - self._last_marker_time >= MARKER_REFRESH_PERIOD
-        if self._markers_dirty or whole:
-            self._publish_markers(rebuild=False, whole=whole)
+        """Publish what moved (or everything, when due), at most marker_rate; else sleep."""
+        if self._markers_dirty or self._whole_due:
+            self._publish_markers(rebuild=False, whole=self._whole_due)
+        else:
+            self._marker_timer.cancel()
 
     def _publish_markers(self, rebuild, whole=True):
         """
@@ -499,7 +510,7 @@ class DhSimNode(Node):
         self._marker_pub.publish(MarkerArray(markers=markers))
         self._markers_dirty = False
         if whole:
-            self._last_marker_time = time.monotonic()
+            self._whole_due = False
 
     def _delete_all(self):
         """Return a DELETEALL Marker in frame_id."""
