@@ -3,9 +3,9 @@ Command-to-pose latency across processes: dh_sim_node against a bare rclpy node,
 
     python bench/latency.py [rounds] [commands per round]
 
-Three processes: this driver, dh_sim_node (puma560, markers on with every frame drawn)
-under /sim, and a bare rclpy node under /bare that turns each JointState into a PoseStamped
-and does nothing else. The driver sends one command, times the arrival of the pose it
+Three processes: this driver, dh_sim_node (puma560, markers on with every frame drawn,
+and subscribed to as RViz would) under /sim, and a bare rclpy node under /bare that
+turns each JointState into a PoseStamped and does nothing else. The driver sends one command, times the arrival of the pose it
 produces, then sends the next; rounds alternate between the two nodes (and which goes
 first), so both see the same machine load. Goal: median at most 1.5x the bare node's
 (aim 1.2x), p99 at most 2x, nothing lost.
@@ -19,7 +19,9 @@ import harness
 import numpy as np
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
+from visualization_msgs.msg import MarkerArray
 
 PUMA_LOWER = np.radians([-160.0, -45.0, -225.0, -110.0, -100.0, -266.0])
 PUMA_UPPER = np.radians([160.0, 225.0, 45.0, 170.0, 100.0, 266.0])
@@ -104,6 +106,12 @@ def main():
     try:
         targets = {'dh_sim_node': Target(driver, '/sim', lambda q: puma.fk(q)[:3, 3]),
                    'bare node': Target(driver, '/bare', lambda q: q[:3])}
+        # an RViz stand-in: with a subscriber the node builds and sends every marker update
+        watched = []
+        driver.node.create_subscription(
+            MarkerArray, '/sim/robot_markers', lambda m: watched.append(len(m.markers)),
+            QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL))
         for target in targets.values():
             if not driver.spin_until(lambda: target.commands.get_subscription_count() > 0, 30):
                 harness.fail('a node under test never subscribed')
@@ -120,7 +128,7 @@ def main():
         for process in (simulator, bare):
             process.stop()
     print(f'command -> pose latency, {rounds} alternating rounds of {per_round} commands, '
-          'puma560 with markers and frames on')
+          f'puma560 with markers and frames on ({len(watched)} marker arrays received)')
     figures = {}
     for name, target in targets.items():
         figures[name] = harness.percentiles(target.latencies)

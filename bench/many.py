@@ -100,7 +100,7 @@ def main():
         median, p90, p99, worst = harness.percentiles(outcome['latencies'] or [0.0])
         print(f"/robot{k} ({PRESETS[k % len(PRESETS)]}): {outcome['seen']} of "
               f"{outcome['sent']} commands seen, latency median {median * 1e3:.2f} ms, "
-              f"p99 {p99 * 1e3:.2f} ms, max {worst * 1e3:.2f} ms; foreign states "
+              f'p99 {p99 * 1e3:.2f} ms, max {worst * 1e3:.2f} ms; foreign states '
               f"{outcome['strangers']}")
     if not all(alive) or any(code != 0 for code in exits):
         harness.fail(f'a robot did not stay up: alive {alive}, exit codes {exits}')

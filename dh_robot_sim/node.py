@@ -338,7 +338,8 @@ class DhSimNode(Node):
     def _move_to(self, q):
         """Take configuration ``q`` (inside the limits) and publish the new state."""
         self.q = q
-        if not self._markers_dirty:
+        # With no one watching, the refresh each second keeps the latched array current.
+        if not self._markers_dirty and self._marker_pub.get_subscription_count():
             self._markers_dirty = True
             self._marker_timer.reset()
         self._publish_state()
