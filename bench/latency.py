@@ -3,12 +3,12 @@ Command-to-pose latency across processes: dh_sim_node against a bare rclpy node,
 
     python bench/latency.py [rounds] [commands per round]
 
-Three processes: this driver, dh_sim_node (puma560, markers on with every frame drawn,
-and subscribed to as RViz would) under /sim, and a bare rclpy node under /bare that
-turns each JointState into a PoseStamped and does nothing else. The driver sends one
-command, times the arrival of the pose it produces, then sends the next; rounds alternate
-between the two nodes (and which goes first), so both see the same machine load. Goal: median at most 1.5x the bare node's
-(aim 1.2x), p99 at most 2x, nothing lost.
+Three processes: this driver, dh_sim_node (puma560, markers on with every frame drawn, and
+subscribed to as RViz would) under /sim, and a bare rclpy node under /bare that turns each
+JointState into a PoseStamped and does nothing else. The driver sends one command, times the
+arrival of the pose it produces, then sends the next; rounds alternate between the two nodes
+(and which goes first), so both see the same machine load. Goal: median at most 1.5x the
+bare node's (aim 1.2x), p99 at most 2x, nothing lost.
 """
 
 import sys
