@@ -3,6 +3,10 @@ Many robots: namespaced dh_sim_nodes in one graph, each commanded at 100 Hz; a c
 
     python bench/many.py [robots] [seconds] [rate Hz]     (default 10 30 100)
     python bench/many.py --short                          (CI: 3 robots, 5 s)
+    python bench/many.py --baseline [robots] [seconds] [rate]
+
+With --baseline the robots are bare rclpy nodes that echo each command onto joint_states
+and do nothing else: what this machine can carry at all, for comparison.
 
 Robot k runs under /robot<k> and has a driver process of its own (one rclpy driver
 could not take 10 x 110 joint_states a second here). Driver k commands joint2 = 0.1 k and
@@ -20,6 +24,23 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 PRESETS = ('puma560', 'stanford', 'puma560_modified')  # all name their joints joint1..joint6
+
+
+def echo_node():
+    """Run the baseline robot: each joint_commands JointState is republished on joint_states."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    rclpy.init()
+    node = rclpy.create_node('echo_node')
+    states = node.create_publisher(JointState, 'joint_states', 10)
+    node.create_subscription(JointState, 'joint_commands', states.publish, 10)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 def drive(k, seconds, rate):
@@ -71,13 +92,20 @@ def main():
     if '--drive' in sys.argv:
         k, seconds, rate = sys.argv[sys.argv.index('--drive') + 1:][:3]
         return drive(int(k), float(seconds), float(rate))
-    arguments = [a for a in sys.argv[1:] if a != '--short']
+    if '--echo' in sys.argv:
+        return echo_node()
+    baseline = '--baseline' in sys.argv
+    arguments = [a for a in sys.argv[1:] if a not in ('--short', '--baseline')]
     defaults = ['3', '5', '100'] if '--short' in sys.argv else ['10', '30', '100']
     robots, seconds, rate = (arguments + defaults[len(arguments):])[:3]
     robots = int(robots)
-    simulators = [harness.Process.simulator('-r', f'__ns:=/robot{k}', '-p',
-                                            f'preset:={PRESETS[k % len(PRESETS)]}')
-                  for k in range(robots)]
+    if baseline:
+        simulators = [harness.Process([sys.executable, __file__, '--echo', '--ros-args', '-r',
+                                       f'__ns:=/robot{k}']) for k in range(robots)]
+    else:
+        simulators = [harness.Process.simulator('-r', f'__ns:=/robot{k}', '-p',
+                                                f'preset:={PRESETS[k % len(PRESETS)]}')
+                      for k in range(robots)]
     drivers = []
     try:
         drivers = [harness.Process([sys.executable, __file__, '--drive', str(k), seconds, rate],
@@ -89,7 +117,8 @@ def main():
         for process in drivers:
             process.kill9()
         exits = [s.stop()[0] for s in simulators]
-    print(f'{robots} namespaced robots, each commanded at {rate} Hz for {seconds} s, '
+    kind = 'bare echo nodes (baseline)' if baseline else 'namespaced robots'
+    print(f'{robots} {kind}, each commanded at {rate} Hz for {seconds} s, '
           'each by a driver process of its own')
     lost = strangers = 0
     for k, outcome in enumerate(outcomes):
@@ -98,7 +127,8 @@ def main():
         lost += outcome['sent'] - outcome['seen']
         strangers += outcome['strangers']
         median, p90, p99, worst = harness.percentiles(outcome['latencies'] or [0.0])
-        print(f"/robot{k} ({PRESETS[k % len(PRESETS)]}): {outcome['seen']} of "
+        label = 'echo' if baseline else PRESETS[k % len(PRESETS)]
+        print(f"/robot{k} ({label}): {outcome['seen']} of "
               f"{outcome['sent']} commands seen, latency median {median * 1e3:.2f} ms, "
               f'p99 {p99 * 1e3:.2f} ms, max {worst * 1e3:.2f} ms; foreign states '
               f"{outcome['strangers']}")

@@ -48,9 +48,10 @@ class MarkerSpec:
     """
     One marker as plain data.
 
-    kind: an RViz marker type name ('CYLINDER', 'CUBE', 'SPHERE', 'LINE_LIST',
-    'TRIANGLE_LIST', 'TEXT_VIEW_FACING'); pose: 4x4 world <- marker; scale: (x, y, z) in
-    m; color: (r, g, b, a); points: K x 3 in the marker frame, or None; text: str or None;
+    kind: an RViz marker type name ('CYLINDER', 'CUBE', 'SPHERE', 'SPHERE_LIST',
+    'LINE_LIST', 'TRIANGLE_LIST', 'TEXT_VIEW_FACING', 'POINTS'); pose: 4x4 world <- marker;
+    scale: (x, y, z) in m; color: (r, g, b, a); points: K x 3 in the marker frame, or None;
+    text: str or None;
     moving_points: True when the points change with q (otherwise only the pose does);
     colors: one (r, g, b, a) per point, or None for ``color`` throughout; static: True when
     nothing about it changes with q (the room, the base), so a move need not resend it.
@@ -225,10 +226,12 @@ class RobotScene:
         shadows = self.projections(point)
         specs.append(MarkerSpec('projection', 0, 'SPHERE', _at(point),
                                 (0.06 * self.size,) * 3, RED))
-        for k, shadow in enumerate(shadows):
-            specs.append(MarkerSpec('projection', 1 + k, 'SPHERE', _at(shadow),
-                                    (0.035 * self.size,) * 3, DARK_RED))
-        specs.append(MarkerSpec('projection', 4, 'LINE_LIST', IDENTITY,
+        # one marker for the three shadows: each marker costs rclpy about as much as its
+        # points do, and a move resends them all
+        specs.append(MarkerSpec('projection', 1, 'SPHERE_LIST', IDENTITY,
+                                (0.035 * self.size,) * 3, DARK_RED, np.array(shadows),
+                                moving_points=True))
+        specs.append(MarkerSpec('projection', 2, 'LINE_LIST', IDENTITY,
                                 (0.004 * self.size,) * 3, DARK_RED,
                                 np.array([p for s in shadows for p in (point, s)]),
                                 moving_points=True))
@@ -236,12 +239,14 @@ class RobotScene:
                                 ROOM_GREY, self.room_lines, static=True))
         if self.show_frames:
             length = 0.1 * self.size
-            axis_points = np.array([[0, 0, 0], [length, 0, 0], [0, 0, 0], [0, length, 0],
-                                    [0, 0, 0], [0, 0, length]], dtype=float)
-            for k, frame in enumerate(frames):
-                specs.append(MarkerSpec('frames', k, 'LINE_LIST', frame,
-                                        (0.006 * self.size,) * 3, AXIS_COLOURS[0],
-                                        axis_points, colors=AXIS_POINT_COLOURS))
+            # every frame's x, y, z axes as line pairs in one world-frame LINE_LIST
+            tips = frames[:, :3, 3][:, None, :] + length * frames[:, :3, :3].transpose(0, 2, 1)
+            starts = np.repeat(frames[:, None, :3, 3], 3, axis=1)
+            axis_points = np.stack([starts, tips], axis=2).reshape(-1, 3)
+            specs.append(MarkerSpec('frames', 0, 'LINE_LIST', IDENTITY,
+                                    (0.006 * self.size,) * 3, AXIS_COLOURS[0], axis_points,
+                                    moving_points=True,
+                                    colors=AXIS_POINT_COLOURS * len(frames)))
         if self.show_readout:
             corner = np.array([self.room_min[0], self.room_max[1], self.room_max[2]])
             specs.append(MarkerSpec('readout', 0, 'TEXT_VIEW_FACING', _at(corner),

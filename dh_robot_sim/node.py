@@ -30,6 +30,10 @@ from geometry_msgs.msg import Point, PoseStamped
 import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 import rclpy
+try:
+    from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+except ImportError:  # Humble: the same classes, in rclpy.qos_event
+    from rclpy.qos_event import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.logging import get_logger
 from rclpy.node import Node
@@ -86,8 +90,8 @@ _DESCRIPTIONS = {
     'robot_name': "name of the saved robot (default: the preset's name)",
 }
 _MARKER_TYPES = {name: getattr(Marker, name) for name in (
-    'CYLINDER', 'CUBE', 'SPHERE', 'LINE_LIST', 'TRIANGLE_LIST', 'TEXT_VIEW_FACING',
-    'POINTS')}
+    'CYLINDER', 'CUBE', 'SPHERE', 'SPHERE_LIST', 'LINE_LIST', 'TRIANGLE_LIST',
+    'TEXT_VIEW_FACING', 'POINTS')}
 
 
 class StartupError(Exception):
@@ -161,21 +165,28 @@ class DhSimNode(Node):
         self._matrix_layout = [MultiArrayDimension(label='rows', size=4, stride=16),
                                MultiArrayDimension(label='cols', size=4, stride=4)]
 
-        self._state_pub = self.create_publisher(JointState, 'joint_states', 10)
-        self._pose_pub = self.create_publisher(PoseStamped, 'end_effector_pose', 10)
+        # No default QoS-event handlers: each one costs every executor wake-up (a third of
+        # the CPU of a command at 100 Hz), and the peer logs an incompatible QoS anyway.
+        quiet = {'event_callbacks': PublisherEventCallbacks(use_default_callbacks=False)}
+        self._state_pub = self.create_publisher(JointState, 'joint_states', 10, **quiet)
+        self._pose_pub = self.create_publisher(PoseStamped, 'end_effector_pose', 10, **quiet)
         self._transform_pub = self.create_publisher(Float64MultiArray,
-                                                    'end_effector_transform', 10)
-        self._manipulability_pub = self.create_publisher(Float64, 'manipulability', 10)
-        self._marker_pub = self.create_publisher(MarkerArray, 'robot_markers', LATCHED)
-        self._description_pub = self.create_publisher(String, 'robot_description', LATCHED)
-        self._workspace_pub = self.create_publisher(MarkerArray, 'workspace_markers', LATCHED)
+                                                    'end_effector_transform', 10, **quiet)
+        self._manipulability_pub = self.create_publisher(Float64, 'manipulability', 10,
+                                                         **quiet)
+        self._marker_pub = self.create_publisher(MarkerArray, 'robot_markers', LATCHED, **quiet)
+        self._description_pub = self.create_publisher(String, 'robot_description', LATCHED,
+                                                      **quiet)
+        self._workspace_pub = self.create_publisher(MarkerArray, 'workspace_markers', LATCHED,
+                                                    **quiet)
         self._workspace_shown = False
+        quiet = {'event_callbacks': SubscriptionEventCallbacks(use_default_callbacks=False)}
         self._command_sub = self.create_subscription(JointState, 'joint_commands',
-                                                     self._on_command, 10)
+                                                     self._on_command, 10, **quiet)
         self._target_sub = self.create_subscription(PoseStamped, 'target_pose',
-                                                    self._on_target_pose, 10)
+                                                    self._on_target_pose, 10, **quiet)
         self._trajectory_sub = self.create_subscription(JointTrajectory, 'joint_trajectory',
-                                                        self._on_trajectory, 10)
+                                                        self._on_trajectory, 10, **quiet)
         # Not self._services: rclpy's Node keeps its own list under that name, and the
         # parameter services would drop out of the wait set.
         self._trigger_services = [

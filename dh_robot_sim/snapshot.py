@@ -145,8 +145,11 @@ def _draw(axes, spec, polygons, zorder):
         axes.plot(*zip(centre - half, centre + half), color=colour,
                   linewidth=12 if spec.ns == 'joints' else 5, zorder=zorder)
     elif spec.kind == 'SPHERE':
-        size = 80 if spec.id == 0 else 25
-        axes.scatter(*spec.pose[:3, 3], color=colour, s=size, depthshade=False, zorder=zorder)
+        axes.scatter(*spec.pose[:3, 3], color=colour, s=80, depthshade=False, zorder=zorder)
+    elif spec.kind == 'SPHERE_LIST':
+        points = _world_points(spec)
+        axes.scatter(points[:, 0], points[:, 1], points[:, 2], color=colour, s=25,
+                     depthshade=False, zorder=zorder)
     elif spec.kind == 'POINTS':
         points = _world_points(spec)
         colours = spec.colors[:, :3] if spec.colors is not None else colour
@@ -221,8 +224,8 @@ def live_view(namespace='', timeout=5.0, with_workspace=False, ros_args=None):
     latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
     kind_names = {getattr(Marker, name): name for name in (
-        'CYLINDER', 'CUBE', 'SPHERE', 'LINE_LIST', 'TRIANGLE_LIST', 'TEXT_VIEW_FACING',
-        'POINTS')}
+        'CYLINDER', 'CUBE', 'SPHERE', 'SPHERE_LIST', 'LINE_LIST', 'TRIANGLE_LIST',
+        'TEXT_VIEW_FACING', 'POINTS')}
     context = rclpy.Context()
     rclpy.init(args=ros_args, context=context)
     node = rclpy.create_node(f'dh_sim_snapshot_{os.getpid()}', namespace=namespace or None,

@@ -91,7 +91,9 @@ def test_projection_marks_the_end_effector_and_its_shadows():
     red = specs[('projection', 0)]
     assert red.kind == 'SPHERE' and red.color[0] > 0.8 > red.color[1]
     np.testing.assert_allclose(red.pose[:3, 3], point, atol=1e-12)
-    ground, back, side = (specs[('projection', k)].pose[:3, 3] for k in (1, 2, 3))
+    shadows = specs[('projection', 1)]
+    assert shadows.kind == 'SPHERE_LIST' and np.allclose(shadows.pose, np.eye(4))
+    ground, back, side = shadows.points
     np.testing.assert_allclose(ground, [point[0], point[1], scene.ground_z])
     np.testing.assert_allclose(back, [scene.room_min[0], point[1], point[2]])
     np.testing.assert_allclose(side, [point[0], scene.room_max[1], point[2]])
@@ -125,9 +127,17 @@ def test_frames_and_readout_follow_the_options():
     plain = {s.ns for s in RobotScene(robot, show_frames=False, show_readout=False)
              .markers(robot.home)}
     assert 'frames' not in plain and 'readout' not in plain
-    full = RobotScene(robot, show_frames=True).markers(robot.home)
-    assert sum(s.ns == 'frames' for s in full) == robot.dof + 1
-    for spec in (s for s in full if s.ns == 'frames'):
-        assert len(spec.colors) == len(spec.points) == 6
-        assert [c[:3] for c in spec.colors[::2]] == [(1.0, 0.0, 0.0), (0.0, 0.8, 0.0),
-                                                     (0.0, 0.0, 1.0)]
+    q = np.array([0.3, -0.5, 1.1])
+    full = RobotScene(robot, show_frames=True).markers(q)
+    axes = [s for s in full if s.ns == 'frames']
+    assert len(axes) == 1 and axes[0].kind == 'LINE_LIST'
+    spec, frames = axes[0], robot.frames(q)
+    assert len(spec.colors) == len(spec.points) == 6 * (robot.dof + 1)
+    length = np.linalg.norm(spec.points[1] - spec.points[0])
+    for k, frame in enumerate(frames):
+        pairs = spec.points[6 * k:6 * k + 6].reshape(3, 2, 3)
+        for axis, (start, tip) in enumerate(pairs):  # x red, y green, z blue, from the origin
+            np.testing.assert_allclose(start, frame[:3, 3], atol=1e-12)
+            np.testing.assert_allclose(tip - start, length * frame[:3, axis], atol=1e-12)
+            assert spec.colors[6 * k + 2 * axis][:3] == ((1.0, 0.0, 0.0), (0.0, 0.8, 0.0),
+                                                         (0.0, 0.0, 1.0))[axis]
