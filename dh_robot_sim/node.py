@@ -301,7 +301,9 @@ class DhSimNode(Node):
     def _install(self, robot, parameters):
         """Make ``robot`` (built from ``parameters``) the simulated robot, at home; publish it."""
         self.robot = robot
-        self._joint_names = list(robot.joint_names)
+        self._state_message = JointState(name=list(robot.joint_names))
+        self._pose_message = PoseStamped()
+        self._pose_message.header.frame_id = self._frame_id
         self._installed_parameters = parameters
         self.q = robot.home.copy()
         self._goal = None
@@ -323,17 +325,16 @@ class DhSimNode(Node):
         """Publish end_effector_pose, joint_states, the transform and manipulability for q."""
         stamp = self.get_clock().now().to_msg()
         transform, jacobian = self.robot.pose_and_jacobian(self.q)
-        pose = PoseStamped()
+        # One message of each, refilled: publish serialises at once, and building new ones
+        # was a tenth of a command's CPU.
+        pose, state = self._pose_message, self._state_message
         pose.header.stamp = stamp
-        pose.header.frame_id = self._frame_id
         position, orientation = pose.pose.position, pose.pose.orientation
         position.x, position.y, position.z = transform[:3, 3].tolist()
         orientation.x, orientation.y, orientation.z, orientation.w = \
             matrix_to_quaternion(transform[:3, :3]).tolist()
         self._pose_pub.publish(pose)
-        state = JointState()
         state.header.stamp = stamp
-        state.name = self._joint_names
         state.position = self.q.tolist()
         self._state_pub.publish(state)
         # These two cost a fifth of a command; a controller streaming at 1 kHz rarely reads them.
