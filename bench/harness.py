@@ -17,7 +17,7 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 from ament_index_python.packages import get_package_prefix  # noqa: E402
 import rclpy  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
 
 CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
 
@@ -112,6 +112,20 @@ class Driver:
         self.executor.shutdown()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
+
+
+def spin_node(name, setup):
+    """Run a node ``name`` that ``setup(node)`` fills, until Ctrl-C or SIGTERM; a baseline."""
+    rclpy.init()
+    node = rclpy.create_node(name)
+    setup(node)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 def percentiles(values):

@@ -17,8 +17,6 @@ import time
 from geometry_msgs.msg import PoseStamped
 import harness
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
@@ -29,10 +27,8 @@ TIMEOUT = 1.0
 GAP = 0.005
 
 
-def bare_node():
-    """Run the baseline: each joint_commands JointState becomes one end_effector_pose."""
-    rclpy.init()
-    node = rclpy.create_node('bare_pose_node')
+def bare_node(node):
+    """Make ``node`` the baseline: each joint_commands JointState becomes one pose."""
     poses = node.create_publisher(PoseStamped, 'end_effector_pose', 10)
 
     def on_command(message):
@@ -44,13 +40,6 @@ def bare_node():
         poses.publish(pose)
 
     node.create_subscription(JointState, 'joint_commands', on_command, 10)
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
 
 
 class Target:
@@ -93,7 +82,7 @@ def run_round(driver, target, configurations):
 
 def main():
     if '--bare' in sys.argv:
-        return bare_node()
+        return harness.spin_node('bare_pose_node', bare_node)
     rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 20
     per_round = int(sys.argv[2]) if len(sys.argv) > 2 else 100
     from dh_robot_sim import load_preset

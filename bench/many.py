@@ -26,21 +26,10 @@ from sensor_msgs.msg import JointState
 PRESETS = ('puma560', 'stanford', 'puma560_modified')  # all name their joints joint1..joint6
 
 
-def echo_node():
-    """Run the baseline robot: each joint_commands JointState is republished on joint_states."""
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    rclpy.init()
-    node = rclpy.create_node('echo_node')
+def echo_node(node):
+    """Make ``node`` the baseline robot: each command is republished on joint_states."""
     states = node.create_publisher(JointState, 'joint_states', 10)
     node.create_subscription(JointState, 'joint_commands', states.publish, 10)
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
 
 
 def drive(k, seconds, rate):
@@ -93,7 +82,7 @@ def main():
         k, seconds, rate = sys.argv[sys.argv.index('--drive') + 1:][:3]
         return drive(int(k), float(seconds), float(rate))
     if '--echo' in sys.argv:
-        return echo_node()
+        return harness.spin_node('echo_node', echo_node)
     baseline = '--baseline' in sys.argv
     arguments = [a for a in sys.argv[1:] if a not in ('--short', '--baseline')]
     defaults = ['3', '5', '100'] if '--short' in sys.argv else ['10', '30', '100']
