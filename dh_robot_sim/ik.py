@@ -103,8 +103,8 @@ class SeedTable:
         self.orientation_weight = (0.25 * max(robot.reach, 0.1)) ** 2
         # distance = |p|^2 + w * 3 + features @ (-2 p_t, -w vec(R_t)) + |p_t|^2: one product
         self.features = np.hstack([positions, poses[:, :3, :3].reshape(samples, 9)])
-        self.offset = np.sum(positions ** 2, axis=1) + 3.0 * self.orientation_weight
         self.position_offset = np.sum(positions ** 2, axis=1)
+        self.offset = self.position_offset + 3.0 * self.orientation_weight
 
     def nearest(self, target, count, position_only=False):
         """Return up to ``count`` seed configurations, nearest to ``target`` first."""

@@ -41,6 +41,8 @@ TEXT_WHITE = (1.0, 1.0, 1.0, 1.0)
 AXIS_COLOURS = ((1.0, 0.0, 0.0, 1.0), (0.0, 0.8, 0.0, 1.0), (0.0, 0.0, 1.0, 1.0))
 AXIS_POINT_COLOURS = tuple(c for c in AXIS_COLOURS for _ in range(2))  # x, y, z line pairs
 CONE_SEGMENTS = 24
+MARKER_KINDS = ('CYLINDER', 'CUBE', 'SPHERE', 'SPHERE_LIST', 'LINE_LIST', 'TRIANGLE_LIST',
+                'TEXT_VIEW_FACING', 'POINTS')  # visualization_msgs/Marker type names used
 IDENTITY = np.eye(4)
 
 
@@ -255,4 +257,4 @@ class RobotScene:
         return specs
 
 
-__all__ = ['MarkerSpec', 'RobotScene', 'cone_triangles', 'readout_text']
+__all__ = ['MARKER_KINDS', 'MarkerSpec', 'RobotScene', 'cone_triangles', 'readout_text']

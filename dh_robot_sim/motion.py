@@ -39,14 +39,17 @@ def velocity_limits(value, dof):
     instantaneous. ValueError, naming the joint, for a negative or non-finite entry or a
     list of the wrong length.
     """
-    values = [value] if isinstance(value, (int, float)) else list(value)
+    values = [value] if isinstance(value, (int, float)) or not hasattr(value, '__len__') \
+        or isinstance(value, str) else list(value)
+    if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in values):
+        raise ValueError(f'max_joint_velocity must be a number or a list of numbers, '
+                         f'got {value!r}')
     if len(values) not in (1, dof):
         raise ValueError(f'max_joint_velocity: {len(values)} values for {dof} joints '
                          '(give one for all, or one per joint)')
     limits = np.empty(len(values))
     for i, v in enumerate(values):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-                or v < 0:
+        if not math.isfinite(v) or v < 0:
             where = '' if len(values) == 1 else f' for joint {i + 1}'
             raise ValueError(f'max_joint_velocity{where}: {v!r} is not a speed >= 0 '
                              '(0 = instantaneous)')

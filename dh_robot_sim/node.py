@@ -47,7 +47,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from .commands import CommandRefused, interpret_command
 from .kinematics import matrix_to_quaternion, quaternion_to_matrix
-from .markers import RobotScene
+from .markers import MARKER_KINDS, RobotScene
 from .motion import step_toward, Trajectory, TrajectoryRefused, velocity_limits
 from .presets import (POSE_PARAMETERS, preset_parameters, robot_from_parameters,
                       ROBOT_PARAMETERS, to_radians, write_parameters_file)
@@ -89,9 +89,7 @@ _DESCRIPTIONS = {
     'save_path': 'file ~/save writes (default ~/.ros/dh_robot_sim/<robot_name>.yaml)',
     'robot_name': "name of the saved robot (default: the preset's name)",
 }
-_MARKER_TYPES = {name: getattr(Marker, name) for name in (
-    'CYLINDER', 'CUBE', 'SPHERE', 'SPHERE_LIST', 'LINE_LIST', 'TRIANGLE_LIST',
-    'TEXT_VIEW_FACING', 'POINTS')}
+_MARKER_TYPES = {name: getattr(Marker, name) for name in MARKER_KINDS}
 
 
 class StartupError(Exception):
@@ -123,13 +121,6 @@ def _parameter_error(name, value):
         if isinstance(value, int) and not isinstance(value, bool) and value >= 1:
             return None
         return 'workspace_samples must be an integer of at least 1'
-    if name == 'max_joint_velocity':
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            return None
-        if hasattr(value, '__len__') and not isinstance(value, str) and len(value) and all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-            return None
-        return 'max_joint_velocity must be a number or a list of numbers'
     return None
 
 
@@ -233,7 +224,7 @@ class DhSimNode(Node):
         self.declare_parameter('save_path', '', _descriptor('save_path'))
         self.declare_parameter('robot_name', '', _descriptor('robot_name'))
         for name in ROBOT_PARAMETERS + ('publish_rate', 'marker_rate', 'sim_rate',
-                                        'workspace_samples', 'max_joint_velocity'):
+                                        'workspace_samples'):
             problem = _parameter_error(name, self.get_parameter(name).value)
             if problem:
                 raise ValueError(problem)
@@ -356,6 +347,11 @@ class DhSimNode(Node):
             self._marker_timer.reset()
         self._publish_state()
 
+    @property
+    def _heading(self):
+        """Return where the robot is going: its goal under speed limits, else where it is."""
+        return self.q if self._goal is None else self._goal
+
     def _command_to(self, q):
         """Take ``q`` (inside the limits) as the new target: at once, or at the speed limits."""
         self._trajectory = None
@@ -368,9 +364,9 @@ class DhSimNode(Node):
 
     def _on_command(self, message):
         """Apply a joint_commands JointState, or refuse it whole with a warning."""
-        base = self.q if self._goal is None else self._goal
         try:
-            outcome = interpret_command(self.robot, base, message.name, message.position)
+            outcome = interpret_command(self.robot, self._heading, message.name,
+                                        message.position)
         except CommandRefused as refusal:
             self.get_logger().warning(f'joint_commands refused: {refusal}',
                                       throttle_duration_sec=WARN_PERIOD)
@@ -404,7 +400,7 @@ class DhSimNode(Node):
                                       throttle_duration_sec=WARN_PERIOD)
             return
         target[:3, :3] = quaternion_to_matrix(quaternion)
-        result = self.robot.ik(target, q0=self.q if self._goal is None else self._goal)
+        result = self.robot.ik(target, q0=self._heading)
         if not result.success:
             self.get_logger().warning(
                 f'target_pose unreachable, the robot stays where it is: residual '

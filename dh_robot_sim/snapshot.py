@@ -34,7 +34,7 @@ import numpy as np
 from .cli import (add_robot_arguments, clamp_with_warnings, EXIT_USAGE, OneLineParser,
                   robot_and_configuration)
 from .kinematics import quaternion_to_matrix
-from .markers import MarkerSpec, readout_text, RobotScene
+from .markers import MARKER_KINDS, MarkerSpec, readout_text, RobotScene
 from .workspace import DEFAULT_SAMPLES, sample_workspace, workspace_spec
 
 DPI = 100
@@ -217,15 +217,11 @@ def live_view(namespace='', timeout=5.0, with_workspace=False, ros_args=None):
     from geometry_msgs.msg import PoseStamped
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from std_srvs.srv import Trigger
     from visualization_msgs.msg import Marker, MarkerArray
 
-    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    kind_names = {getattr(Marker, name): name for name in (
-        'CYLINDER', 'CUBE', 'SPHERE', 'SPHERE_LIST', 'LINE_LIST', 'TRIANGLE_LIST',
-        'TEXT_VIEW_FACING', 'POINTS')}
+    from .node import LATCHED as latched
+    kind_names = {getattr(Marker, name): name for name in MARKER_KINDS}
     context = rclpy.Context()
     rclpy.init(args=ros_args, context=context)
     node = rclpy.create_node(f'dh_sim_snapshot_{os.getpid()}', namespace=namespace or None,
