@@ -59,6 +59,10 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 WARN_PERIOD = 1.0
 MARKER_REFRESH_PERIOD = 1.0
+# A second of commands at 100 Hz may wait while the node is busy or descheduled, and a
+# second of states for a reliable subscriber that falls behind.
+COMMAND_QUEUE_DEPTH = 100
+STATE_HISTORY_DEPTH = 100
 
 _STRING_ARRAYS = ('joint_names', 'joint_types')
 _NUMBER_ARRAYS = ('theta', 'd', 'a', 'alpha', 'joint_min', 'joint_max') + POSE_PARAMETERS
@@ -159,8 +163,10 @@ class DhSimNode(Node):
         # No default QoS-event handlers: each one costs every executor wake-up (a third of
         # the CPU of a command at 100 Hz), and the peer logs an incompatible QoS anyway.
         quiet = {'event_callbacks': PublisherEventCallbacks(use_default_callbacks=False)}
-        self._state_pub = self.create_publisher(JointState, 'joint_states', 10, **quiet)
-        self._pose_pub = self.create_publisher(PoseStamped, 'end_effector_pose', 10, **quiet)
+        self._state_pub = self.create_publisher(JointState, 'joint_states', STATE_HISTORY_DEPTH,
+                                                **quiet)
+        self._pose_pub = self.create_publisher(PoseStamped, 'end_effector_pose',
+                                               STATE_HISTORY_DEPTH, **quiet)
         self._transform_pub = self.create_publisher(Float64MultiArray,
                                                     'end_effector_transform', 10, **quiet)
         self._manipulability_pub = self.create_publisher(Float64, 'manipulability', 10,
@@ -173,7 +179,8 @@ class DhSimNode(Node):
         self._workspace_shown = False
         quiet = {'event_callbacks': SubscriptionEventCallbacks(use_default_callbacks=False)}
         self._command_sub = self.create_subscription(JointState, 'joint_commands',
-                                                     self._on_command, 10, **quiet)
+                                                     self._on_command, COMMAND_QUEUE_DEPTH,
+                                                     **quiet)
         self._target_sub = self.create_subscription(PoseStamped, 'target_pose',
                                                     self._on_target_pose, 10, **quiet)
         self._trajectory_sub = self.create_subscription(JointTrajectory, 'joint_trajectory',
@@ -341,11 +348,15 @@ class DhSimNode(Node):
     def _move_to(self, q):
         """Take configuration ``q`` (inside the limits) and publish the new state."""
         self.q = q
-        # With no one watching, the refresh each second keeps the latched array current.
+        # With no one watching, the first refresh after someone subscribes brings the
+        # latched array up to date.
         if not self._markers_dirty and self._marker_pub.get_subscription_count():
             self._markers_dirty = True
             self._marker_timer.reset()
         self._publish_state()
+        # The periodic republish is for a robot at rest: while states go out faster than
+        # publish_rate, it waits.
+        self._state_timer.reset()
 
     @property
     def _heading(self):
@@ -363,6 +374,17 @@ class DhSimNode(Node):
             self._wake_motion()
 
     def _on_command(self, message):
+        """Apply a joint_commands JointState, then those already queued behind it."""
+        self._apply_command(message)
+        # When the executor has fallen behind, the queue drains here at the cost of a take
+        # each, instead of an executor wake-up each (most of a command's CPU).
+        for _ in range(COMMAND_QUEUE_DEPTH):
+            queued = _take_queued(self._command_sub)
+            if queued is None:
+                break
+            self._apply_command(queued)
+
+    def _apply_command(self, message):
         """Apply a joint_commands JointState, or refuse it whole with a warning."""
         try:
             outcome = interpret_command(self.robot, self._heading, message.name,
@@ -482,10 +504,11 @@ class DhSimNode(Node):
 
     # ------------------------------------------------------------------ markers
     def _on_refresh_timer(self):
-        """Have the marker timer publish every marker: at least once a second."""
-        self._whole_due = True
-        if self._marker_timer.is_canceled():
-            self._marker_timer.reset()
+        """Have the marker timer publish every marker, once a second while anyone listens."""
+        if self._marker_pub.get_subscription_count():
+            self._whole_due = True
+            if self._marker_timer.is_canceled():
+                self._marker_timer.reset()
 
     def _on_marker_timer(self):
         """Publish what moved (or everything, when due), at most marker_rate; else sleep."""
@@ -628,6 +651,13 @@ class DhSimNode(Node):
     def _describe(self, q):
         """Return ``name=value`` pairs of a configuration (rad / m), 6 significant digits."""
         return ', '.join(f'{name}={value:.6g}' for name, value in zip(self.robot.joint_names, q))
+
+
+def _take_queued(subscription):
+    """Return the next message queued on ``subscription`` without the executor, or None."""
+    with subscription.handle:
+        taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+    return None if taken is None else taken[0]
 
 
 def main(args=None):

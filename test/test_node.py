@@ -300,6 +300,68 @@ def test_markers_refresh_when_idle_and_are_rate_limited_under_commands(sim):
     assert 1 <= published <= 5.0 * elapsed + 2  # a timer at marker_rate, not one per command
 
 
+def test_a_burst_of_commands_is_applied_in_order_in_one_wake_up(sim):
+    node, probe = sim(preset='planar_3r')
+    states = []
+    probe.node.create_subscription(JointState, 'joint_states',
+                                   lambda state: states.append(state.position[0]), 200)
+    assert probe.spin_until(lambda: node._state_pub.get_subscription_count() >= 2)
+    burst = [round(0.01 * k, 2) for k in range(1, 61)]  # more than rclpy's usual depth of 10
+    for value in burst:
+        probe.send(['joint1'], [value])
+    time.sleep(1.0)  # delivery into the node's queue needs DDS only, not the executor
+    node._on_command(JointState(name=['joint1'], position=[0.0]))
+    assert node.q[0] == burst[-1]  # one callback took the whole queue
+    assert probe.spin_until(lambda: burst[-1] in states)
+    applied = [value for value in states if value in burst]
+    assert applied == burst  # each one applied and published, in order
+
+
+def test_periodic_states_wait_while_commands_publish_faster(sim):
+    node, probe = sim(preset='planar_3r', publish_rate=10.0)
+    probe.spin_for(1.0)
+    at_rest = len(probe.states)
+    probe.spin_for(1.0)
+    assert 7 <= len(probe.states) - at_rest <= 13  # publish_rate at rest
+    count = len(probe.states)
+    for k in range(1, 101):
+        probe.send(['joint1'], [0.005 * k])
+        probe.spin_for(0.01)
+    assert probe.spin_until(lambda: probe.states[-1].position[0] == pytest.approx(0.5))
+    streamed = [state.position[0] for state in probe.states[count:]]
+    repeats = sum(a == b for a, b in zip(streamed, streamed[1:]))
+    assert repeats <= 3  # about 10 with a periodic republish beside the commands
+
+
+def test_unwatched_markers_are_not_republished_and_a_late_joiner_gets_them_current(context):
+    node = DhSimNode(context=context, parameter_overrides=[Parameter('preset', value='puma560')])
+    published = []
+    node._marker_pub.publish = lambda array, publish=node._marker_pub.publish: (
+        published.append(array), publish(array))
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    late = None
+    try:
+        node._on_command(JointState(name=['joint1'], position=[0.7]))
+        deadline = time.monotonic() + 2.5
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        assert published == []  # nothing each second for no one
+        late = Probe(context, extra_nodes=[node])
+        assert late.spin_until(lambda: any(m.ns == 'room' and m.action == Marker.ADD
+                                           for a in late.markers[1:] for m in a.markers),
+                               timeout=3.0)
+        current = next(m for m in late.markers[-1].markers if m.ns == 'links')
+        origins = node.robot.frames(node.q)[:, :3, 3]
+        np.testing.assert_allclose([(p.x, p.y, p.z) for p in current.points[1::2]], origins[1:],
+                                   atol=1e-12)
+    finally:
+        if late is not None:
+            late.close()
+        executor.shutdown()
+        node.destroy_node()
+
+
 def test_workspace_service_publishes_the_latched_cloud_and_its_box(sim, context):
     node, probe = sim(preset='cylindrical', workspace_samples=3000)
     answer = probe.call('workspace')
