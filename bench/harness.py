@@ -28,11 +28,16 @@ def executable(name):
 
 
 class Process:
-    """A subprocess started by this script; ``stop`` ends it by its pid and reaps it."""
+    """
+    A subprocess started by this script; ``stop`` ends it by its pid and reaps it.
+
+    With ``capture`` its standard output is a pipe to read, and its standard input one to
+    write to.
+    """
 
     def __init__(self, command, capture=False):
-        self.popen = subprocess.Popen(command,
-                                      stdout=subprocess.PIPE if capture else subprocess.DEVNULL,
+        pipe_or_none = subprocess.PIPE if capture else subprocess.DEVNULL
+        self.popen = subprocess.Popen(command, stdin=pipe_or_none, stdout=pipe_or_none,
                                       stderr=subprocess.PIPE, text=True)
         self.pid = self.popen.pid
 
