@@ -322,7 +322,11 @@ class DhSimNode(Node):
     def _publish_state(self):
         """Publish end_effector_pose, joint_states, the transform and manipulability for q."""
         stamp = self.get_clock().now().to_msg()
-        transform, jacobian = self.robot.pose_and_jacobian(self.q)
+        wants_manipulability = self._manipulability_pub.get_subscription_count() > 0
+        if wants_manipulability:
+            transform, jacobian = self.robot.pose_and_jacobian(self.q)
+        else:
+            transform = self.robot.fk(self.q)
         # One message of each, refilled: publish serialises at once, and building new ones
         # was a tenth of a command's CPU.
         pose, state = self._pose_message, self._state_message
@@ -341,7 +345,7 @@ class DhSimNode(Node):
             matrix.layout.dim = self._matrix_layout
             matrix.data = transform.ravel().tolist()
             self._transform_pub.publish(matrix)
-        if self._manipulability_pub.get_subscription_count():
+        if wants_manipulability:
             self._manipulability_pub.publish(
                 Float64(data=self.robot.manipulability(self.q, jacobian=jacobian)))
 
