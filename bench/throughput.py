@@ -6,8 +6,8 @@ Throughput: joint commands at 1 kHz for 10 s into one dh_sim_node (puma560, mark
 The node keeps up when there is no growing backlog: the last command is applied within
 20 ms of its send, and the lag of the first and the last second are alike. Prints the lag,
 how many commands were never seen applied (joint_commands is reliable, depth 100, so a
-node that falls a second behind at 100 Hz loses the oldest), and the node's CPU time per 1000 commands, net
-of its idle CPU measured over as long before the run.
+node that falls 100 commands behind loses the oldest), and the node's CPU time per 1000
+commands, net of its idle CPU measured over as long before the run.
 """
 
 import sys
