@@ -36,8 +36,8 @@ class Process:
     """
 
     def __init__(self, command, capture=False):
-        pipe_or_none = subprocess.PIPE if capture else subprocess.DEVNULL
-        self.popen = subprocess.Popen(command, stdin=pipe_or_none, stdout=pipe_or_none,
+        pipe_or_devnull = subprocess.PIPE if capture else subprocess.DEVNULL
+        self.popen = subprocess.Popen(command, stdin=pipe_or_devnull, stdout=pipe_or_devnull,
                                       stderr=subprocess.PIPE, text=True)
         self.pid = self.popen.pid
 

@@ -71,7 +71,7 @@ def drive(k, seconds, rate):
         # Never spun: take_states reads it, so the driver costs no executor wake-ups.
         states = driver.node.create_subscription(
             JointState, f'/robot{k}/joint_states', lambda message: None,
-            QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+            QoSProfile(depth=STATE_HISTORY_DEPTH, reliability=ReliabilityPolicy.RELIABLE))
         if not wait_for(lambda: publisher.get_subscription_count() > 0
                         and states.get_publisher_count() > 0, 60):
             harness.fail(f'/robot{k} never subscribed')
