@@ -11,6 +11,7 @@ the next starts from a configuration drawn uniformly inside the limits. Never im
 
 from dataclasses import dataclass
 import math
+import time
 
 import numpy as np
 
@@ -106,7 +107,8 @@ class StartTable:
 
 
 def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
-             max_iterations=MAX_ITERATIONS, restarts=RESTARTS, starts=None, rng=None):
+             max_iterations=MAX_ITERATIONS, restarts=RESTARTS, starts=None, rng=None,
+             time_budget=None):
     """
     Return an IKResult for ``robot`` reaching the 4x4 world <- tool pose ``target``.
 
@@ -117,6 +119,8 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
     ``max_iterations``: per attempt. ``restarts``: further attempts, first from the next
     nearest starts, then from configurations drawn from ``rng`` (default: a Generator
     started from RANDOM_STATE, so the same call gives the same answer).
+    ``time_budget``: seconds of search at most (None: no limit); once spent, the result
+    is the best configuration found so far, with its residuals.
     ValueError for a target that is not a rigid transform.
     """
     target = np.asarray(target, dtype=float)
@@ -132,7 +136,11 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
         first_guesses.append(robot.home)
     target_position, target_rotation = target[:3, 3], target[:3, :3]
     rows = 3 if position_only else 6
-    identity = np.eye(robot.dof)
+    # The damped step (J^T J + l I)^-1 J^T e equals J^T (J J^T + l I)^-1 e: solve the
+    # smaller of the two systems.
+    wide = robot.dof > rows
+    identity = np.eye(rows if wide else robot.dof)
+    deadline = None if time_budget is None else time.monotonic() + time_budget
 
     def residual(transform):
         error = np.empty(rows)
@@ -164,9 +172,14 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
             costs.append(cost)
             if len(costs) > _STALL_WINDOW and cost > _STALL_RATIO * costs[-1 - _STALL_WINDOW]:
                 break  # a local minimum, most often against a limit: start elsewhere
+            if deadline is not None and time.monotonic() > deadline:
+                break
             iterations += 1
             j = jacobian[:rows]
-            step = np.linalg.solve(j.T @ j + damping * identity, j.T @ error)
+            if wide:
+                step = j.T @ np.linalg.solve(j @ j.T + damping * identity, error)
+            else:
+                step = np.linalg.solve(j.T @ j + damping * identity, j.T @ error)
             trial = into_limits(q + step, lower, upper, revolute)
             trial_transform, trial_jacobian = robot._pose_and_jacobian(trial.tolist())
             trial_error = residual(trial_transform)
@@ -181,7 +194,7 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
                     break
         if best is None or cost < best[1]:
             best = (q, cost, transform)
-        if converged(error):
+        if converged(error) or (deadline is not None and time.monotonic() > deadline):
             break
     q, _, transform = best
     position_error = float(np.linalg.norm(target_position - transform[:3, 3]))

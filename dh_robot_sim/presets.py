@@ -143,13 +143,18 @@ def write_parameters_file(robot_or_parameters, path, node_name='dh_sim_node', he
     The text goes to a temporary file in the same folder, which is then renamed over
     ``path``, so a reader never sees a half-written file.
     """
+    return _write_atomically(parameters_yaml(robot_or_parameters, node_name, header), path)
+
+
+def _write_atomically(text, path):
+    """Write ``text`` to a temporary file beside ``path``, then rename it; return the path."""
     path = os.path.abspath(os.path.expanduser(path))
     folder = os.path.dirname(path)
     os.makedirs(folder, exist_ok=True)
     descriptor, temporary = tempfile.mkstemp(prefix='.dh_robot_sim-', suffix='.yaml', dir=folder)
     try:
         with os.fdopen(descriptor, 'w', encoding='utf-8') as stream:
-            stream.write(parameters_yaml(robot_or_parameters, node_name, header))
+            stream.write(text)
             stream.flush()
             os.fsync(stream.fileno())
         os.replace(temporary, path)
@@ -185,11 +190,63 @@ def save_target(robot_name, preset, save_path):
     return name, save_path or os.path.join('~', '.ros', 'dh_robot_sim', f'{name}.yaml')
 
 
+SAVE_MARK = ', saved by dh_sim_node ~/save at '
+BACKUP_SUFFIX = '.bak'
+
+
 def save_header(name, robot):
     """Return the comment lines that open a saved robot: its name, what it is, and when."""
     saved = datetime.datetime.now().astimezone().isoformat(timespec='seconds')
-    return (f'# {name}: {robot!r}, saved by dh_sim_node ~/save at {saved}.\n'
+    return (f'# {name}: {robot!r}{SAVE_MARK}{saved}.\n'
             f'# Load it with --params-file or -p preset:=<this file>.\n')
+
+
+def is_saved_robot(text):
+    """Return whether ``text`` opens as a file ~/save wrote: its first line is a save header."""
+    first_line = text.split('\n', 1)[0]
+    return first_line.startswith('# ') and SAVE_MARK in first_line
+
+
+def _earlier_save(path):
+    """
+    Return the text of the earlier save at ``path``, or None when there is no file there.
+
+    ValueError, naming the file, when something is there that ~/save did not write: a
+    folder, a link, a device, or a file without a save header.
+    """
+    try:
+        info = os.lstat(path)
+    except FileNotFoundError:
+        return None
+    refusal = (f'{path} exists and is not a robot saved by dh_sim_node; nothing was '
+               'written (choose another save_path or robot_name, or move that file)')
+    if not stat.S_ISREG(info.st_mode):
+        raise ValueError(refusal)
+    try:
+        text = _read_regular_file(path)
+    except (OSError, ValueError):
+        raise ValueError(refusal)
+    if not is_saved_robot(text):
+        raise ValueError(refusal)
+    return text
+
+
+def save_parameters_file(parameters, path, header):
+    """
+    Write a ~/save at ``path`` if the file is new or an earlier save; return the path.
+
+    An earlier save is kept as ``<path>.bak`` (replacing an older backup, itself a save).
+    ValueError, naming the file, when ``path`` or its backup holds anything else, so that
+    ~/save never destroys a file it did not write; OSError when the folder is not writable.
+    """
+    path = os.path.abspath(os.path.expanduser(path))
+    text = header + parameters_yaml(parameters, '/**')
+    earlier = _earlier_save(path)
+    if earlier is not None:
+        backup = path + BACKUP_SUFFIX
+        _earlier_save(backup)
+        _write_atomically(earlier, backup)
+    return _write_atomically(text, path)
 
 
 def preset_parameters(name_or_path, _followed=()):

@@ -142,6 +142,34 @@ def test_unreachable_target_fails_with_the_residual_and_stays_in_limits():
     assert np.all(result.q >= puma.lower) and np.all(result.q <= puma.upper)
 
 
+def test_a_spent_time_budget_answers_with_the_best_configuration_so_far():
+    arm = Robot(['revolute'] * 100, [0.0] * 100, [0.01] * 100, [0.02] * 100, [0.5] * 100,
+                [-3.0] * 100, [3.0] * 100)
+    target = np.eye(4)
+    target[:3, 3] = (3.0, 0.0, 0.0)  # beyond the 2.2 m reach
+    q0 = np.full(100, 0.1)
+    spent = arm.ik(target, q0=q0, time_budget=0.0)
+    # no step is taken once the budget is spent: the answer is the first guess, measured
+    assert (spent.iterations, spent.attempts, spent.success) == (0, 1, False)
+    np.testing.assert_array_equal(spent.q, q0)
+    assert spent.position_error == pytest.approx(pose_errors(arm, q0, target)[0])
+    unbounded = arm.ik(target, q0=q0, restarts=2)
+    generous = arm.ik(target, q0=q0, restarts=2, time_budget=1e6)
+    assert generous.iterations == unbounded.iterations > 0
+    np.testing.assert_array_equal(generous.q, unbounded.q)
+    assert unbounded.position_error < spent.position_error
+
+
+def test_a_wide_arm_reaches_a_reachable_pose_exactly():
+    # 100 joints, 6 rows: the step is solved in the 6 x 6 form
+    arm = Robot(['revolute'] * 100, [0.0] * 100, [0.01] * 100, [0.02] * 100, [0.5] * 100,
+                [-3.0] * 100, [3.0] * 100)
+    target = arm.fk(arm.random(np.random.default_rng(7)))
+    result = arm.ik(target, q0=arm.home)
+    assert result.success
+    assert max(pose_errors(arm, result.q, target)) < 1e-9
+
+
 def test_a_joint_limit_can_make_a_pose_unreachable():
     # A 1R arm limited to [0, 1] rad cannot reach the point at angle 2 rad.
     arm = Robot(['revolute'], [0.5], [0.0], [1.0], [0.0], [0.0], [1.0])

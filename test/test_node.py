@@ -654,6 +654,20 @@ def test_save_defaults_to_ros_home_by_robot_name_and_reports_failure(sim, tmp_pa
     assert not answer.success and answer.message.startswith('save failed: ')
 
 
+def test_save_never_writes_over_a_file_it_did_not_write(sim, tmp_path):
+    notes = tmp_path / 'notes.txt'
+    notes.write_text('my notes\n')
+    node, probe = sim(preset='puma560', save_path=str(notes))
+    answer = probe.call('save')
+    assert not answer.success
+    assert answer.message.startswith(f'save refused: {notes} exists and is not a robot saved')
+    assert notes.read_text() == 'my notes\n' and os.listdir(tmp_path) == ['notes.txt']
+    ours = tmp_path / 'arm.yaml'
+    node.set_parameters([Parameter('save_path', value=str(ours))])
+    assert probe.call('save').success and probe.call('save').success
+    assert sorted(os.listdir(tmp_path)) == ['arm.yaml', 'arm.yaml.bak', 'notes.txt']
+
+
 # ----------------------------------------------------------------------------- fuzzing
 @pytest.fixture(scope='module')
 def fuzz_node():

@@ -5,8 +5,9 @@ import os
 from dh_robot_sim import load_preset, PRESETS, Robot
 from dh_robot_sim.kinematics import xyz_rpy_to_transform
 from dh_robot_sim.parameters import robot_from_parameters, robot_to_parameters
-from dh_robot_sim.presets import (explicit_params_text, EXPLICIT_PRESETS, parameters_yaml,
-                                  preset_directory, preset_source, read_parameter_file,
+from dh_robot_sim.presets import (explicit_params_text, EXPLICIT_PRESETS, is_saved_robot,
+                                  parameters_yaml, preset_directory, preset_source,
+                                  read_parameter_file, save_header, save_parameters_file,
                                   save_target, write_parameters_file)
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -128,6 +129,56 @@ def test_a_written_file_is_utf8_with_the_node_key_and_header(tmp_path):
     text = open(path, encoding='utf-8').read()
     assert text.startswith('# gen3 \u00e9\n/**:\n  ros__parameters:\n    joint_names:')
     assert os.path.basename(path) == 'g.yaml' and os.listdir(tmp_path) == ['g.yaml']
+
+
+def test_save_writes_new_files_and_its_own_saves_keeping_a_backup(tmp_path):
+    puma, scara = load_preset('puma560'), load_preset('scara')
+    path = tmp_path / 'new' / 'arm.yaml'
+    assert save_parameters_file(puma, path, save_header('arm', puma)) == str(path)
+    first = path.read_text()
+    assert is_saved_robot(first) and load_preset(str(path)) == puma
+    save_parameters_file(scara, path, save_header('arm', scara))
+    assert load_preset(str(path)) == scara
+    assert (tmp_path / 'new' / 'arm.yaml.bak').read_text() == first  # nothing is lost
+    save_parameters_file(puma, path, save_header('arm', puma))
+    assert load_preset(str(path) + '.bak') == scara
+    assert sorted(os.listdir(tmp_path / 'new')) == ['arm.yaml', 'arm.yaml.bak']
+
+
+@pytest.mark.parametrize('content', ['my notes\n', '', '# puma560: saved by hand\n',
+                                     'x' * (2 << 20), b'\xff\xfe'])
+def test_save_refuses_a_file_it_did_not_write_naming_it(tmp_path, content):
+    notes = tmp_path / 'notes.txt'
+    if isinstance(content, bytes):
+        notes.write_bytes(content)
+    else:
+        notes.write_text(content)
+    before = notes.read_bytes()
+    puma = load_preset('puma560')
+    with pytest.raises(ValueError, match=f'{notes} exists and is not a robot saved by'):
+        save_parameters_file(puma, notes, save_header('arm', puma))
+    assert notes.read_bytes() == before and os.listdir(tmp_path) == ['notes.txt']
+
+
+def test_save_refuses_folders_links_fifos_and_a_foreign_backup(tmp_path):
+    puma = load_preset('puma560')
+    header = save_header('arm', puma)
+    (tmp_path / 'folder').mkdir()
+    target = tmp_path / 'target.txt'
+    target.write_text('precious')
+    (tmp_path / 'link.yaml').symlink_to(target)
+    os.mkfifo(tmp_path / 'fifo.yaml')
+    for name in ('folder', 'link.yaml', 'fifo.yaml'):
+        with pytest.raises(ValueError, match=f'{tmp_path / name} exists and is not'):
+            save_parameters_file(puma, tmp_path / name, header)
+    assert target.read_text() == 'precious'
+    ours = tmp_path / 'ours.yaml'
+    save_parameters_file(puma, ours, header)
+    (tmp_path / 'ours.yaml.bak').write_text('someone else\'s file')
+    with pytest.raises(ValueError, match=f'{ours}.bak exists and is not'):
+        save_parameters_file(puma, ours, header)
+    assert (tmp_path / 'ours.yaml.bak').read_text() == 'someone else\'s file'
+    assert load_preset(str(ours)) == puma
 
 
 def test_a_preset_file_may_name_another_preset_but_not_itself(tmp_path, monkeypatch):

@@ -34,12 +34,13 @@ from ..markers import RobotScene
 from ..motion import Motion, Trajectory, TrajectoryRefused, velocity_limits
 from ..parameters import (as_floats, NUMBER_LISTS, parameter_problem, PARAMETERS,
                           robot_from_parameters, ROBOT_PARAMETERS, to_radians)
-from ..presets import preset_parameters, save_header, save_target, write_parameters_file
+from ..presets import preset_parameters, save_header, save_parameters_file, save_target
 from ..urdf import robot_to_urdf, root_link_problem
 from ..workspace import sample_workspace, workspace_spec
 
 NODE_NAME = 'dh_sim_node'
 WARN_PERIOD = 1.0
+IK_TIME_BUDGET = 0.04  # s of search for a target_pose, so that commands keep flowing
 LOG_LENGTH = 300  # characters of a warning: a peer's long list or string is cut
 
 
@@ -244,7 +245,8 @@ class DhSimNode(Node):
         except CommandRefused as refusal:
             self._warn(f'target_pose refused: {refusal}')
             return
-        result = self.robot.ik(target, q0=self._motion.heading(self.q))
+        result = self.robot.ik(target, q0=self._motion.heading(self.q),
+                               time_budget=IK_TIME_BUDGET)
         if not result.success:
             self._warn(f'target_pose unreachable, the robot stays where it is: residual '
                        f'{result.position_error:.3g} m, {result.orientation_error:.3g} rad')
@@ -338,11 +340,16 @@ class DhSimNode(Node):
         name, path = save_target(self._value('robot_name'), self._value('preset'),
                                  self._value('save_path'))
         try:
-            written = write_parameters_file(self._installed_parameters, path, node_name='/**',
-                                            header=save_header(name, self.robot))
-        except (OSError, ValueError) as error:
-            self.get_logger().warning(f'save failed: {error}')
-            return _answer(response, False, f'save failed: {error}')
+            written = save_parameters_file(self._installed_parameters, path,
+                                           save_header(name, self.robot))
+        except ValueError as error:
+            message = shortened(f'save refused: {error}')
+            self.get_logger().warning(message)
+            return _answer(response, False, message)
+        except OSError as error:
+            message = shortened(f'save failed: {error}')
+            self.get_logger().warning(message)
+            return _answer(response, False, message)
         self.get_logger().info(f'saved {self.robot!r} to {written}')
         return _answer(response, True, written)
 
