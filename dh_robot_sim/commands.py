@@ -13,6 +13,9 @@ import numpy as np
 
 from .kinematics import quaternion_to_matrix
 
+# m: a robot has at most MAX_JOINTS links, each shorter than MAGNITUDE_LIMIT
+MAX_TARGET_COORDINATE = 1e9
+
 
 class CommandRefused(ValueError):
     """A command that moves nothing; the message says why."""
@@ -106,6 +109,9 @@ def interpret_target(frame, frame_id, position, quaternion):
     norm = np.linalg.norm(quaternion)
     if not (np.all(np.isfinite(target)) and math.isfinite(norm) and norm > 1e-6):
         raise CommandRefused('a NaN or infinite position, or a zero or non-finite quaternion')
+    if np.max(np.abs(target[:3, 3])) > MAX_TARGET_COORDINATE:
+        raise CommandRefused(f'a position beyond {MAX_TARGET_COORDINATE:g} m, farther than '
+                             'any robot here reaches')
     target[:3, :3] = quaternion_to_matrix(quaternion)
     return target
 

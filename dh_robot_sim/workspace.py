@@ -14,6 +14,7 @@ import numpy as np
 from .markers import IDENTITY, MarkerSpec
 
 DEFAULT_SAMPLES = 20000
+SLICE = 20000  # configurations per fk_batch call
 LOW_COLOUR = np.array([0.15, 0.25, 0.85, 0.8])
 MID_COLOUR = np.array([0.1, 0.75, 0.35, 0.8])
 HIGH_COLOUR = np.array([0.95, 0.35, 0.1, 0.8])
@@ -47,17 +48,27 @@ class Workspace:
         return f'{len(self)} samples; bounding box (m): {box}'
 
 
-def sample_workspace(robot, samples=DEFAULT_SAMPLES, rng=None):
+def sample_workspace(robot, samples=DEFAULT_SAMPLES, rng=None, cancelled=None):
     """
     Return the Workspace of ``samples`` configurations drawn uniformly inside the limits.
 
-    ``rng`` is a numpy Generator (a fresh one when None). ValueError unless samples >= 1.
+    ``rng`` is a numpy Generator (a fresh one when None). The poses are computed SLICE
+    configurations at a time; ``cancelled``, when given, is asked before each slice and
+    a True answer abandons the work: the result is then None. ValueError unless
+    samples >= 1.
     """
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
         raise ValueError(f'workspace samples must be a whole number >= 1, got {samples!r}')
     rng = np.random.default_rng() if rng is None else rng
-    configurations = rng.uniform(robot.lower, robot.upper, size=(int(samples), robot.dof))
-    return Workspace(robot.fk_batch(configurations)[:, :3, 3].copy())
+    samples = int(samples)
+    points = np.empty((samples, 3))
+    for start in range(0, samples, SLICE):
+        if cancelled is not None and cancelled():
+            return None
+        count = min(SLICE, samples - start)
+        configurations = rng.uniform(robot.lower, robot.upper, size=(count, robot.dof))
+        points[start:start + count] = robot.fk_batch(configurations)[:, :3, 3]
+    return Workspace(points)
 
 
 def height_colours(z):

@@ -105,15 +105,19 @@ class Probe:
         assert self.spin_until(answered, timeout), 'no joint_states reflecting the command'
         return self.states[-1]
 
-    def call(self, service, timeout=10.0):
-        """Call a std_srvs/Trigger service of the simulator; return its response."""
+    def call_async(self, service, timeout=10.0):
+        """Call a std_srvs/Trigger service of the simulator; return the Future of its answer."""
         name = self.prefix + 'dh_sim_node/' + service
         if name not in self._clients:
             self._clients[name] = self.node.create_client(Trigger, name)
         client = self._clients[name]
         assert self.spin_until(client.service_is_ready, timeout), f'{name} not available'
-        future = client.call_async(Trigger.Request())
-        assert self.spin_until(future.done, timeout), f'{name} did not answer'
+        return client.call_async(Trigger.Request())
+
+    def call(self, service, timeout=10.0):
+        """Call a std_srvs/Trigger service of the simulator; return its response."""
+        future = self.call_async(service, timeout)
+        assert self.spin_until(future.done, timeout), f'{service} did not answer'
         return future.result()
 
     def set_parameters(self, timeout=10.0, **values):

@@ -152,6 +152,8 @@ def test_a_target_pose_becomes_the_4x4_it_names():
     ('', (0, 0, 0), (0, 0, 0, 0), 'zero or non-finite quaternion'),
     ('', (0, 0, 0), (0, 0, 1e-7, 0), 'zero or non-finite quaternion'),
     ('', (0, 0, 0), (1e300, 1e300, 0, 0), 'zero or non-finite quaternion'),
+    ('', (0, -1.0000001e9, 0), (0, 0, 0, 1), 'a position beyond 1e+09 m'),
+    ('', (1e300, 0, 0), (0, 0, 0, 1), 'a position beyond 1e+09 m'),
 ])
 def test_bad_target_poses_are_refused_with_the_reason(frame, position, quaternion, words):
     with pytest.raises(CommandRefused, match=re.escape(words)):

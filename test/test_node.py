@@ -454,6 +454,21 @@ def test_workspace_service_publishes_the_latched_cloud_and_its_box(sim, context)
     assert probe.workspaces[-1].markers[0].action == Marker.DELETEALL
 
 
+def test_a_cloud_sampled_for_the_robot_set_away_meanwhile_is_discarded(sim):
+    arm = Robot(['revolute'] * 100, [0.0] * 100, [0.01] * 100, [0.02] * 100, [0.5] * 100,
+                [-3.0] * 100, [3.0] * 100)
+    node, probe = sim(workspace_samples=200000, **robot_to_parameters(arm))
+    sampling = probe.call_async('workspace')
+    probe.spin_for(0.5)  # the helper is sampling: 200,000 poses of 100 joints take seconds
+    assert not sampling.done()
+    node.set_parameters([Parameter('preset', value='puma560')])
+    assert probe.call('set').success
+    assert probe.spin_until(sampling.done, timeout=60.0)
+    answer = sampling.result()
+    assert not answer.success and answer.message.startswith('workspace discarded: another robot')
+    assert not any(len(array.markers) > 1 for array in probe.workspaces)  # no cloud went out
+
+
 @pytest.mark.parametrize('value', [0, -3, 2.5, 'many'])
 def test_bad_workspace_samples_are_refused(sim, value):
     node, _ = sim()

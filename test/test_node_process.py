@@ -3,7 +3,10 @@
 import signal
 import subprocess
 
-from dh_robot_sim import load_preset
+from dh_robot_sim import load_preset, Robot
+from dh_robot_sim.parameters import MAX_WORKSPACE_SAMPLES
+from dh_robot_sim.presets import write_parameters_file
+from dh_robot_sim.robot import MAX_JOINTS
 import numpy as np
 import pytest
 from ros_harness import executable, Probe
@@ -132,3 +135,27 @@ def test_arguments_rcl_cannot_parse_give_no_traceback_and_exit_1():
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     # rcl logs its own line first; ours says what could not be parsed
     assert len(lines) <= 2 and 'bad command-line arguments' in lines[-1]
+
+
+def test_commands_flow_during_a_dense_workspace_and_sigterm_ends_it_exit_0(
+        simulators, context, tmp_path):
+    arm = Robot(['revolute'] * MAX_JOINTS, [0.0] * MAX_JOINTS, [0.01] * MAX_JOINTS,
+                [0.02] * MAX_JOINTS, [0.5] * MAX_JOINTS, [-3.0] * MAX_JOINTS,
+                [3.0] * MAX_JOINTS)
+    path = write_parameters_file(arm, tmp_path / 'arm.yaml', node_name='/**')
+    simulator = simulators('--params-file', path,
+                           '-p', f'workspace_samples:={MAX_WORKSPACE_SAMPLES}')
+    probe = Probe(context)
+    try:
+        probe.wait_for_subscriber(timeout=20.0)
+        sampling = probe.call_async('workspace', timeout=20.0)
+        # the densest cloud of the largest arm takes seconds; the commands do not wait for it
+        for position in (0.1, 0.2, 0.3):
+            state = probe.command_and_wait(['joint1'], [position])
+            assert state.position[0] == position
+        assert not sampling.done()
+    finally:
+        probe.close()
+    code, err = simulator.stop(signal.SIGTERM)
+    assert code == 0, err
+    assert 'Traceback' not in err and 'Error' not in err

@@ -174,10 +174,10 @@ def test_save_refuses_folders_links_fifos_and_a_foreign_backup(tmp_path):
     assert target.read_text() == 'precious'
     ours = tmp_path / 'ours.yaml'
     save_parameters_file(puma, ours, header)
-    (tmp_path / 'ours.yaml.bak').write_text('someone else\'s file')
+    (tmp_path / 'ours.yaml.bak').write_text("someone else's file")
     with pytest.raises(ValueError, match=f'{ours}.bak exists and is not'):
         save_parameters_file(puma, ours, header)
-    assert (tmp_path / 'ours.yaml.bak').read_text() == 'someone else\'s file'
+    assert (tmp_path / 'ours.yaml.bak').read_text() == "someone else's file"
     assert load_preset(str(ours)) == puma
 
 

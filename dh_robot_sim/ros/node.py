@@ -24,11 +24,11 @@ from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 from .compat import quiet_publisher, quiet_subscription, take_queued
-from .conversions import (delete_all_marker, marker_from_spec, stamp_seconds,
-                          trajectory_arrays)
+from .conversions import stamp_seconds, trajectory_arrays
 from .marker_publisher import MarkerPublisher
 from .qos import COMMAND_QUEUE_DEPTH, DEFAULT_DEPTH, LATCHED
 from .state_publisher import StatePublisher
+from .workspace_server import WorkspaceServer
 from ..commands import CommandRefused, interpret_command, interpret_target
 from ..markers import RobotScene
 from ..motion import Motion, Trajectory, TrajectoryRefused, velocity_limits
@@ -36,7 +36,6 @@ from ..parameters import (as_floats, NUMBER_LISTS, parameter_problem, PARAMETERS
                           robot_from_parameters, ROBOT_PARAMETERS, to_radians)
 from ..presets import preset_parameters, save_header, save_parameters_file, save_target
 from ..urdf import robot_to_urdf, root_link_problem
-from ..workspace import sample_workspace, workspace_spec
 
 NODE_NAME = 'dh_sim_node'
 WARN_PERIOD = 1.0
@@ -77,11 +76,11 @@ class DhSimNode(Node):
         self._state = StatePublisher(self, self._frame_id)
         self._description_pub = self.create_publisher(String, 'robot_description', LATCHED,
                                                       **quiet_publisher())
-        self._workspace_pub = self.create_publisher(MarkerArray, 'workspace_markers', LATCHED,
-                                                    **quiet_publisher())
+        workspace_pub = self.create_publisher(MarkerArray, 'workspace_markers', LATCHED,
+                                              **quiet_publisher())
         self._markers = MarkerPublisher(self, self._frame_id, self._value('marker_rate'),
                                         lambda: self.q)
-        self._workspace_shown = False
+        self._workspace = WorkspaceServer(self, self._workspace_snapshot, workspace_pub)
         self._command_sub = self.create_subscription(
             JointState, 'joint_commands', self._on_command, COMMAND_QUEUE_DEPTH,
             **quiet_subscription())
@@ -94,7 +93,7 @@ class DhSimNode(Node):
         self._trigger_services = [
             self.create_service(Trigger, f'~/{name}', callback) for name, callback in (
                 ('home', self._on_home), ('random', self._on_random), ('set', self._on_set),
-                ('workspace', self._on_workspace), ('save', self._on_save))]
+                ('save', self._on_save))]
         self.add_on_set_parameters_callback(self._on_parameters)
         self._install(robot, self._robot_parameters())
         self._state_timer = self.create_timer(1.0 / self._value('publish_rate'),
@@ -173,7 +172,9 @@ class DhSimNode(Node):
     # ------------------------------------------------------------------ robot and state
     def _install(self, robot, parameters):
         """Make ``robot`` (built from ``parameters``) the simulated robot, at home; publish it."""
-        self.robot = robot
+        with self._workspace.lock:
+            self.robot = robot
+            self._workspace.clear(self._frame_id)
         self._state.install(robot)
         self._installed_parameters = parameters
         self.q = robot.home.copy()
@@ -182,9 +183,6 @@ class DhSimNode(Node):
         self._markers.install(RobotScene(robot, show_frames=self._value('show_frames'),
                                          show_readout=self._value('show_readout')))
         self._publish_state()
-        if self._workspace_shown:
-            self._workspace_pub.publish(MarkerArray(markers=[delete_all_marker(self._frame_id)]))
-            self._workspace_shown = False
 
     def _publish_state(self):
         """Publish the state at q: pose, joint_states, and the rest for their readers."""
@@ -324,16 +322,10 @@ class DhSimNode(Node):
         self.get_logger().info(message)
         return _answer(response, True, message)
 
-    def _on_workspace(self, request, response):
-        """~/workspace: sample the reachable positions; publish them on workspace_markers."""
-        workspace = sample_workspace(self.robot, self._value('workspace_samples'), self._rng)
-        marker = marker_from_spec(workspace_spec(workspace, self._markers.scene.size),
-                                  self._frame_id)
-        marker.header.stamp = self.get_clock().now().to_msg()
-        self._workspace_pub.publish(MarkerArray(markers=[delete_all_marker(self._frame_id),
-                                                         marker]))
-        self._workspace_shown = True
-        return _answer(response, True, f'workspace: {workspace.describe()}')
+    def _workspace_snapshot(self):
+        """Return what ~/workspace samples: (robot, samples, frame_id, dot size)."""
+        return (self.robot, self._value('workspace_samples'), self._frame_id,
+                self._markers.scene.size)
 
     def _on_save(self, request, response):
         """~/save: write the running robot as a params file; answer with its path."""
@@ -352,6 +344,13 @@ class DhSimNode(Node):
             return _answer(response, False, message)
         self.get_logger().info(f'saved {self.robot!r} to {written}')
         return _answer(response, True, written)
+
+    def destroy_node(self):
+        """Stop the ~/workspace thread, then destroy the node."""
+        if getattr(self, '_workspace', None) is not None:
+            self._workspace.destroy()
+            self._workspace = None
+        return super().destroy_node()
 
     def _describe(self, q):
         """Return ``name=value`` pairs of a configuration (rad / m), 6 significant digits."""
@@ -383,6 +382,9 @@ def main(args=None):
         return 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:  # noqa: B902 - rcl's own error, when a signal ends the context mid-wait
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
