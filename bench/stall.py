@@ -11,7 +11,7 @@ against the longest gap in a quiet window of the same length, same run (the base
 - ~/set of the largest robot (100 joints), from the Puma 560;
 - ~/workspace at its cap (200,000 samples) of that 100-joint arm;
 - target_pose out of reach of the 100-joint arm (IK spends its whole budget);
-- joint_trajectory at its size cap (10,000 points of 100 joints).
+- joint_trajectory at its size cap (1,000 points of 100 joints: 100,000 values).
 
 Then SIGTERM at moments through a ~/workspace at the cap: the time to exit, and the code.
 Goal: every gap at most about 50 ms; every exit within 1 s, code 0.
@@ -27,7 +27,7 @@ import harness
 import numpy as np
 
 from dh_robot_sim import Robot  # noqa: I100 - after harness, which sets the ROS domain
-from dh_robot_sim.motion import MAX_TRAJECTORY_POINTS
+from dh_robot_sim.motion import MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES
 from dh_robot_sim.parameters import MAX_WORKSPACE_SAMPLES, robot_to_parameters
 from dh_robot_sim.presets import write_parameters_file
 from dh_robot_sim.robot import MAX_JOINTS
@@ -111,6 +111,12 @@ def trigger(watcher, name):
             lambda: bool(future) and future[0].done())
 
 
+def window(seconds=2.0):
+    """Return a done() for a topic: true ``seconds`` after its first call."""
+    end = []
+    return lambda: time.time() > (end or end.append(time.time() + seconds) or end)[0]
+
+
 def unreachable_target():
     """Return a target_pose 3 m out along x: beyond the 100-joint arm's 2.2 m reach."""
     message = PoseStamped()
@@ -121,9 +127,9 @@ def unreachable_target():
 
 
 def largest_trajectory(arm):
-    """Return a joint_trajectory at the size cap: MAX_TRAJECTORY_POINTS of every joint."""
+    """Return a joint_trajectory of every joint at the size cap (MAX_TRAJECTORY_VALUES)."""
     message = JointTrajectory(joint_names=list(arm.joint_names))
-    for index in range(MAX_TRAJECTORY_POINTS):
+    for index in range(min(MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES // arm.dof)):
         point = JointTrajectoryPoint(positions=[0.001 * (index % 100)] * arm.dof)
         seconds = 1.0 + 0.001 * index
         point.time_from_start.sec = int(seconds)
@@ -144,10 +150,10 @@ def operations(watcher, arm):
            *watcher.watch(*trigger(watcher, 'workspace')))
     target = unreachable_target()
     yield ('target_pose out of reach', *watcher.watch(
-        lambda: watcher.targets.publish(target), lambda: False))
+        lambda: watcher.targets.publish(target), window()))
     trajectory = largest_trajectory(arm)
-    yield (f'joint_trajectory, {MAX_TRAJECTORY_POINTS:,} points x {arm.dof}', *watcher.watch(
-        lambda: watcher.trajectories.publish(trajectory), lambda: False))
+    yield (f'joint_trajectory, {len(trajectory.points):,} points x {arm.dof}',
+           *watcher.watch(lambda: watcher.trajectories.publish(trajectory), window()))
 
 
 def signal_times(params_file, delays):

@@ -17,6 +17,10 @@ import numpy as np
 MIN_SPEED = 1e-6  # rad/s or m/s: a slower limit would never arrive
 MAX_SPEED = 1e6
 MAX_TRAJECTORY_POINTS = 10000
+MAX_TRAJECTORY_VALUES = 60000  # points x joints: all MAX_TRAJECTORY_POINTS of a 6-joint arm
+# bytes of a serialized joint_trajectory: room for MAX_TRAJECTORY_VALUES positions and as
+# many velocities (8 bytes each), and the points' own fields
+MAX_TRAJECTORY_BYTES = 2 * 8 * MAX_TRAJECTORY_VALUES + 64 * MAX_TRAJECTORY_POINTS
 MAX_TRAJECTORY_TIME = 1e6  # s: eleven days
 MAX_TRAJECTORY_VELOCITY = 1e6  # rad/s or m/s: with the time bound, every cubic term is finite
 
@@ -83,8 +87,11 @@ class Trajectory:
         if len(times) > MAX_TRAJECTORY_POINTS:
             raise TrajectoryRefused(f'{len(times)} points, more than the '
                                     f'{MAX_TRAJECTORY_POINTS} a trajectory may have')
-        self.joints = np.array([robot.joint_index[n] for n in names])
         width = len(names)
+        if len(times) * width > MAX_TRAJECTORY_VALUES:
+            raise TrajectoryRefused(f'{len(times):,} points of {width} joints, more than the '
+                                    f'{MAX_TRAJECTORY_VALUES:,} values a trajectory may have')
+        self.joints = np.array([robot.joint_index[n] for n in names])
         for k, (t, p, v) in enumerate(zip(times, positions, velocities)):
             if len(p) != width:
                 raise TrajectoryRefused(f'point {k}: {len(p)} positions for {width} joints')

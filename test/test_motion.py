@@ -2,7 +2,7 @@
 
 import math
 
-from dh_robot_sim import load_preset
+from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.motion import (Motion, step_toward, Trajectory, TrajectoryRefused,
                                  velocity_limits)
 from hypothesis import given, settings, strategies as st
@@ -226,6 +226,18 @@ def test_a_trajectory_too_long_too_late_or_too_fast_is_refused():
     with pytest.raises(TrajectoryRefused, match='10001 points, more than the 10000'):
         Trajectory(puma(), ['joint1'], [0.001 * (k + 1) for k in range(many)],
                    [[0.0]] * many, [[]] * many)
+    wide = Robot(['prismatic'] * 100, [0.0] * 100, [0.0] * 100, [0.0] * 100, [0.0] * 100,
+                 [-1.0] * 100, [1.0] * 100)
+    names, points = list(wide.joint_names), 601
+    with pytest.raises(TrajectoryRefused, match='601 points of 100 joints, more than the '
+                                                '60,000 values'):
+        Trajectory(wide, names, [0.001 * (k + 1) for k in range(points)],
+                   [[0.0] * 100] * points, [[]] * points)
+    assert len(Trajectory(wide, names, [0.001 * (k + 1) for k in range(600)],
+                          [[0.0] * 100] * 600, [[]] * 600).times) == 600
+    six = Trajectory(puma(), list(puma().joint_names), [0.001 * (k + 1) for k in range(10000)],
+                     [[0.0] * 6] * 10000, [[]] * 10000)  # every point a 6-joint arm may have
+    assert len(six.times) == 10000
     with pytest.raises(TrajectoryRefused, match='point 0: time_from_start 2e.06 s is beyond'):
         Trajectory(puma(), ['joint1'], [2e6], [[0.0]], [[]])
     # finite but huge velocities overflowed the cubic terms into NaN set points

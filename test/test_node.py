@@ -8,6 +8,7 @@ import time
 
 from builtin_interfaces.msg import Duration
 from dh_robot_sim import load_preset, PRESETS, Robot
+from dh_robot_sim.motion import MAX_TRAJECTORY_BYTES
 from dh_robot_sim.parameters import (parameter_problem, PARAMETERS, robot_from_parameters,
                                      ROBOT_PARAMETERS, robot_to_parameters)
 from dh_robot_sim.presets import write_parameters_file
@@ -20,6 +21,7 @@ import numpy as np
 import pytest
 import rclpy
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 from ros_harness import Probe
 from sensor_msgs.msg import JointState
 from strategies import robots
@@ -764,7 +766,7 @@ def test_fuzzed_good_trajectories_are_taken_and_end_at_the_clamped_last_point(
         fuzz_node, trajectory):
     names, points = trajectory
     fuzz_node._motion.stop()
-    fuzz_node._on_trajectory(trajectory_message(names, points))
+    fuzz_node._on_trajectory(serialize_message(trajectory_message(names, points)))
     taken = fuzz_node._motion.trajectory
     assert taken is not None  # every one of these is valid
     robot = fuzz_node.robot
@@ -795,7 +797,7 @@ def test_fuzzed_trajectories_are_taken_or_refused(fuzz_node, names, points):
             positions=positions, velocities=velocities,
             time_from_start=Duration(sec=whole, nanosec=int((finite - math.floor(finite)) * 1e9)
                                      % 10 ** 9)))
-    fuzz_node._on_trajectory(message)
+    fuzz_node._on_trajectory(serialize_message(message))
     if fuzz_node._motion.trajectory is not None:
         trajectory = fuzz_node._motion.trajectory
         assert np.all(np.isfinite(trajectory.positions))
@@ -838,6 +840,19 @@ def test_fuzzed_target_poses_move_exactly_or_not_at_all(fuzz_node, values, frame
 
 
 # ----------------------------------------------------------------------------- hostile peers
+def test_an_oversized_trajectory_is_refused_before_it_is_unpacked(sim, capfd):
+    node, probe = sim(preset='puma560')
+    points = MAX_TRAJECTORY_BYTES // (8 * 6) + 1  # past the byte bound on positions alone
+    message = trajectory_message(PUMA_NAMES, [(1.0 + k, [0.1] * 6, []) for k in range(points)])
+    probe.trajectories.publish(message)
+    logged = spin_until_logged(probe, capfd, 'joint_trajectory refused: ')
+    size = re.search(r'refused: ([\d,]+) bytes, more than the ([\d,]+) a trajectory', logged)
+    assert int(size[1].replace(',', '')) > MAX_TRAJECTORY_BYTES
+    assert int(size[2].replace(',', '')) == MAX_TRAJECTORY_BYTES
+    probe.spin_for(0.3)
+    assert np.all(np.array(probe.states[-1].position) == 0.0)  # nothing moved
+
+
 def test_a_warning_about_100000_unknown_names_is_one_short_line(sim, capfd):
     node, probe = sim(preset='puma560')
     names = [f'nobody_{k}' for k in range(100000)] + ['joint2']
@@ -875,7 +890,8 @@ def test_with_speed_limits_a_partial_command_applies_to_the_target(sim):
 @pytest.mark.parametrize('interrupt', ['command', 'home', 'target'])
 def test_any_command_cancels_a_running_trajectory(sim, interrupt):
     node, probe = sim(preset='puma560')
-    node._on_trajectory(trajectory_message(['joint1'], [(30.0, [1.0], [])]))
+    node._on_trajectory(serialize_message(
+        trajectory_message(['joint1'], [(30.0, [1.0], [])])))
     assert node._motion.trajectory is not None
     if interrupt == 'command':
         node._on_command(JointState(name=['joint3'], position=[0.2]))
@@ -893,13 +909,13 @@ def test_trajectory_timing_follows_the_header_stamp(sim):
     now = node.get_clock().now().nanoseconds * 1e-9
     message = trajectory_message(['joint1'], [(0.5, [0.8], [])])
     message.header.stamp.sec, message.header.stamp.nanosec = int(now) + 3, 250_000_000
-    node._on_trajectory(message)
+    node._on_trajectory(serialize_message(message))
     assert node._motion.start == pytest.approx(int(now) + 3.25, abs=1e-9)
     q, done = node._motion.step(node.q, int(now) + 3.0, node.robot.lower, node.robot.upper)
     assert q[0] == 0.0 and not done  # before its stamp it holds
     q, done = node._motion.step(q, int(now) + 3.5, node.robot.lower, node.robot.upper)
     assert q[0] == pytest.approx(0.4)  # half way, a quarter second after the stamp
-    node._on_trajectory(trajectory_message(['joint1'], [(0.5, [0.8], [])]))  # zero stamp
+    node._on_trajectory(serialize_message(trajectory_message(['joint1'], [(0.5, [0.8], [])])))
     assert abs(node._motion.start - node.get_clock().now().nanoseconds * 1e-9) < 5.0
 
 

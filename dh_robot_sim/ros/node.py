@@ -17,6 +17,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -31,7 +32,8 @@ from .state_publisher import StatePublisher
 from .workspace_server import WorkspaceServer
 from ..commands import CommandRefused, interpret_command, interpret_target
 from ..markers import RobotScene
-from ..motion import Motion, Trajectory, TrajectoryRefused, velocity_limits
+from ..motion import (MAX_TRAJECTORY_BYTES, Motion, Trajectory, TrajectoryRefused,
+                      velocity_limits)
 from ..parameters import (as_floats, NUMBER_LISTS, parameter_problem, PARAMETERS,
                           robot_from_parameters, ROBOT_PARAMETERS, to_radians)
 from ..presets import preset_parameters, save_header, save_parameters_file, save_target
@@ -86,8 +88,9 @@ class DhSimNode(Node):
             **quiet_subscription())
         self.create_subscription(PoseStamped, 'target_pose', self._on_target_pose,
                                  DEFAULT_DEPTH, **quiet_subscription())
+        # Taken serialized, so that an oversized one is refused before it is unpacked.
         self.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory,
-                                 DEFAULT_DEPTH, **quiet_subscription())
+                                 DEFAULT_DEPTH, raw=True, **quiet_subscription())
         # Not self._services: rclpy's Node keeps its own list under that name, and the
         # parameter services would drop out of the wait set.
         self._trigger_services = [
@@ -98,8 +101,8 @@ class DhSimNode(Node):
         self._install(robot, self._robot_parameters())
         self._state_timer = self.create_timer(1.0 / self._value('publish_rate'),
                                               self._publish_state)
-        self.get_logger().info(f'{robot!r}: {", ".join(robot.joint_names)}; commands on '
-                               f'{self._command_sub.topic_name}')
+        self.get_logger().info(shortened(f'{robot!r}: {", ".join(robot.joint_names)}; commands '
+                                         f'on {self._command_sub.topic_name}'))
 
     # ------------------------------------------------------------------ parameters
     def _value(self, name):
@@ -251,8 +254,13 @@ class DhSimNode(Node):
             return
         self._command_to(result.q)
 
-    def _on_trajectory(self, message):
+    def _on_trajectory(self, serialized):
         """Follow a joint_trajectory from now (or its stamp); an empty one stops the current."""
+        if len(serialized) > MAX_TRAJECTORY_BYTES:
+            self._warn(f'joint_trajectory refused: {len(serialized):,} bytes, more than the '
+                       f'{MAX_TRAJECTORY_BYTES:,} a trajectory may have')
+            return
+        message = deserialize_message(serialized, JointTrajectory)
         if not message.points:
             if self._motion.trajectory is not None:
                 self._motion.stop()
@@ -319,7 +327,7 @@ class DhSimNode(Node):
         self._motion.set_limits(limits)
         self._install(robot, parameters)
         message = f'set: {robot!r}, home {self._describe(self.q)}'
-        self.get_logger().info(message)
+        self.get_logger().info(shortened(message))
         return _answer(response, True, message)
 
     def _workspace_snapshot(self):
@@ -342,7 +350,7 @@ class DhSimNode(Node):
             message = shortened(f'save failed: {error}')
             self.get_logger().warning(message)
             return _answer(response, False, message)
-        self.get_logger().info(f'saved {self.robot!r} to {written}')
+        self.get_logger().info(shortened(f'saved {self.robot!r} to {written}'))
         return _answer(response, True, written)
 
     def destroy_node(self):

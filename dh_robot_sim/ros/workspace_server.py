@@ -9,6 +9,7 @@ sampled in slices, between which a stop is honoured, and published on the simula
 latched workspace_markers. A robot installed meanwhile discards the cloud.
 """
 
+import gc
 import threading
 
 import numpy as np
@@ -82,21 +83,36 @@ class WorkspaceServer:
         workspace = sample_workspace(robot, samples, self._rng, self._stop.is_set)
         if workspace is None:
             raise WorkspaceStopped()
+        collecting = gc.isenabled()
+        # The message is two objects per sample; a collection among them would pause every
+        # thread, the command path too, for as long as it scans them.
+        gc.disable()
+        try:
+            published = self._publish(workspace, size, frame_id, generation)
+        finally:
+            if collecting:
+                gc.enable()
+        if not published:
+            response.success = False
+            response.message = ('workspace discarded: another robot was set while it was '
+                                'sampled; call again')
+            return response
+        response.success = True
+        response.message = f'workspace: {workspace.describe()}'
+        return response
+
+    def _publish(self, workspace, size, frame_id, generation):
+        """Publish the cloud, unless the robot changed since ``generation``; return whether."""
         marker = marker_from_spec(workspace_spec(workspace, size), frame_id)
         marker.header.stamp = self._helper.get_clock().now().to_msg()
         if self._stop.is_set():
             raise WorkspaceStopped()
         with self.lock:
             if generation != self.generation:
-                response.success = False
-                response.message = ('workspace discarded: another robot was set while it was '
-                                    'sampled; call again')
-                return response
+                return False
             self._publisher.publish(MarkerArray(markers=[delete_all_marker(frame_id), marker]))
             self.shown = True
-        response.success = True
-        response.message = f'workspace: {workspace.describe()}'
-        return response
+        return True
 
     def destroy(self):
         """
