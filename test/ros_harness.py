@@ -162,11 +162,11 @@ class Simulator:
     pipe; and it ends with SIGTERM if pytest itself is killed.
     """
 
-    def __init__(self, *ros_args):
+    def __init__(self, *ros_args, cwd=None, env=None):
         self._out = tempfile.TemporaryFile(mode='w+')
         self._err = tempfile.TemporaryFile(mode='w+')
         self.process = subprocess.Popen(
-            [executable('dh_sim_node'), '--ros-args', *ros_args],
+            [executable('dh_sim_node'), '--ros-args', *ros_args], cwd=cwd, env=env,
             stdout=self._out, stderr=self._err, text=True, preexec_fn=end_with_parent)
 
     def stderr(self):

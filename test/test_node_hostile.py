@@ -1,0 +1,191 @@
+"""
+A hostile peer against a real dh_sim_node process, over DDS, driven by hypothesis.
+
+Each case is a few things any peer on the graph may do: set any parameter to any value
+of any type, call any service, publish anything on any subscription. After each case
+the node is alive, everything it published is finite and inside the limits of the robot
+it described, and a good command is still answered.
+"""
+
+import math
+import os
+import xml.etree.ElementTree as ElementTree
+
+from dh_robot_sim.parameters import PARAMETERS
+from geometry_msgs.msg import PoseStamped
+from hypothesis import given, HealthCheck, settings, strategies as st
+import numpy as np
+import pytest
+from rcl_interfaces.msg import Parameter as ParameterMessage, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+import rclpy
+from ros_harness import Probe, Simulator
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+pytestmark = pytest.mark.ros
+
+ANSWER_TIMEOUT = 5.0  # s: a liveness bound; bench/stall.py measures the real figure
+SERVICES = ('home', 'random', 'set', 'workspace', 'save')
+
+numbers = st.one_of(st.floats(), st.floats(-10.0, 10.0), st.integers(-10, 10).map(float))
+names = st.one_of(st.sampled_from(['joint1', 'joint2', 'joint6', 'j', '']),
+                  st.text(max_size=12))
+texts = st.one_of(st.sampled_from(['puma560', 'scara', 'degree', 'modified', 'world', 'map',
+                                   'joint1', 'revolute', 'prismatic', '', 'tool', 'link0',
+                                   'x.yaml', '/dev/stdin', 'sub/dir.yaml']),
+                  st.text(max_size=40).filter(lambda text: not text.startswith(('/', '~'))),
+                  st.just('f' * 5000))
+# Every type a ROS parameter can have, with any value of it.
+parameter_values = st.one_of(
+    st.booleans().map(lambda v: ParameterValue(type=ParameterType.PARAMETER_BOOL,
+                                               bool_value=v)),
+    st.integers(-2 ** 63, 2 ** 63 - 1).map(
+        lambda v: ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=v)),
+    st.one_of(numbers, st.sampled_from([1e-12, 1e12, 0.0, 5e-324])).map(
+        lambda v: ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=v)),
+    texts.map(lambda v: ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=v)),
+    st.lists(numbers, max_size=8).map(
+        lambda v: ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=v)),
+    st.lists(st.integers(-5, 5), max_size=8).map(
+        lambda v: ParameterValue(type=ParameterType.PARAMETER_INTEGER_ARRAY,
+                                 integer_array_value=v)),
+    st.lists(texts, max_size=8).map(
+        lambda v: ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY,
+                                 string_array_value=v)),
+    st.lists(st.booleans(), max_size=4).map(
+        lambda v: ParameterValue(type=ParameterType.PARAMETER_BOOL_ARRAY, bool_array_value=v)),
+)
+set_parameter = st.tuples(st.just('parameters'),
+                          st.lists(st.tuples(st.sampled_from([s.name for s in PARAMETERS]),
+                                             parameter_values), min_size=1, max_size=4))
+call_service = st.tuples(st.just('call'), st.sampled_from(SERVICES))
+joint_command = st.tuples(st.just('command'), st.tuples(st.lists(names, max_size=8),
+                                                          st.lists(numbers, max_size=8)))
+target_pose = st.tuples(st.just('target'), st.tuples(
+    st.sampled_from(['', 'world', 'map']), st.lists(numbers, min_size=7, max_size=7)))
+trajectory = st.tuples(st.just('trajectory'), st.tuples(
+    st.lists(names, max_size=3),
+    st.lists(st.tuples(numbers, st.lists(numbers, max_size=3), st.lists(numbers, max_size=3)),
+             max_size=4)))
+actions = st.lists(st.one_of(set_parameter, call_service, joint_command, target_pose,
+                             trajectory), min_size=1, max_size=5)
+
+
+def urdf_limits(description):
+    """Return {joint name: (lower, upper)} of the moving joints of a URDF."""
+    limits = {}
+    for joint in ElementTree.fromstring(description).iter('joint'):
+        limit = joint.find('limit')
+        if limit is not None:
+            limits[joint.get('name')] = (float(limit.get('lower')), float(limit.get('upper')))
+    return limits
+
+
+class Peer(Probe):
+    """A Probe that does whatever hypothesis drew, and checks everything heard."""
+
+    def __init__(self, context):
+        super().__init__(context)
+        self.parameters = self.node.create_client(SetParameters, 'dh_sim_node/set_parameters')
+        self.checked = 0
+
+    def act(self, kind, detail):
+        if kind == 'parameters':
+            request = SetParameters.Request(parameters=[
+                ParameterMessage(name=name, value=value) for name, value in detail])
+            assert self.spin_until(self.parameters.service_is_ready)
+            future = self.parameters.call_async(request)
+            assert self.spin_until(future.done, ANSWER_TIMEOUT), 'set_parameters unanswered'
+            assert len(future.result().results) == len(detail)
+        elif kind == 'call':
+            future = self.call_async(detail)
+            assert self.spin_until(future.done, 60.0), f'~/{detail} unanswered'
+        elif kind == 'command':
+            message = JointState(name=detail[0])
+            message.position = detail[1]
+            self.commands.publish(message)
+        elif kind == 'target':
+            message = PoseStamped()
+            message.header.frame_id = detail[0]
+            p, o = message.pose.position, message.pose.orientation
+            p.x, p.y, p.z, o.x, o.y, o.z, o.w = detail[1]
+            self.targets.publish(message)
+        else:
+            message = JointTrajectory(joint_names=detail[0])
+            for seconds, positions, velocities in detail[1]:
+                point = JointTrajectoryPoint(positions=positions, velocities=velocities)
+                if math.isfinite(seconds) and 0 <= seconds < 1e6:
+                    point.time_from_start.sec = int(seconds)
+                message.points.append(point)
+            self.trajectories.publish(message)
+
+    def check_published(self):
+        """
+        Assert every state heard since the last check is finite and inside its limits.
+
+        A state and the description of its robot travel on two topics, so a state is held
+        to the limits of the robot described with exactly its joint names, the latest
+        first, and passes if any such robot holds it.
+        """
+        described = [urdf_limits(message.data) for message in reversed(self.descriptions)]
+        for state in self.states[self.checked:]:
+            position = np.array(state.position)
+            assert np.all(np.isfinite(position)), state
+            robots = [limits for limits in described if list(limits) == list(state.name)]
+            assert robots, f'a state of joints no robot was described with: {state.name}'
+            assert any(all(limits[name][0] <= value <= limits[name][1]
+                           for name, value in zip(state.name, position))
+                       for limits in robots), f'outside the limits: {state}'
+        for pose in self.poses:
+            p = pose.pose.position
+            assert all(map(math.isfinite, (p.x, p.y, p.z))), pose
+        self.poses.clear()
+        self.checked = len(self.states)
+
+    def good_command_is_answered(self):
+        """Command the first joint to a value inside its limits other than its own."""
+        assert self.spin_until(lambda: self.states and self.descriptions)
+        state = self.states[-1]
+        limits = urdf_limits(self.descriptions[-1].data)
+        name = state.name[0]
+        lower, upper = limits[name]
+        goal = lower + 0.25 * (upper - lower)
+        if abs(goal - state.position[0]) < 1e-9:
+            goal = lower + 0.75 * (upper - lower)
+        if goal == state.position[0]:  # a joint whose limits are one value cannot move
+            return
+        self.command_and_wait([name], [goal], timeout=ANSWER_TIMEOUT)
+
+
+@pytest.fixture(scope='module')
+def peer(tmp_path_factory):
+    """Yield a Peer of one dh_sim_node process, run in a folder (and HOME) of its own."""
+    home = tmp_path_factory.mktemp('hostile')
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    simulator = Simulator('-p', 'preset:=puma560', '-p', 'workspace_samples:=2000',
+                          cwd=str(home), env={**os.environ, 'HOME': str(home)})
+    peer = Peer(context)
+    try:
+        peer.wait_for_subscriber(timeout=30.0)
+        peer.simulator = simulator
+        yield peer
+    finally:
+        peer.close()
+        code, err = simulator.stop()
+        rclpy.try_shutdown(context=context)
+    assert code == 0 and 'Traceback' not in err, err[-2000:]
+    assert max(map(len, err.splitlines() or [''])) < 600, 'a log line without bound'
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(actions)
+def test_no_peer_can_crash_stall_or_corrupt_the_node(peer, actions):
+    for kind, detail in actions:
+        peer.act(kind, detail)
+    peer.spin_for(0.05)
+    assert peer.simulator.process.poll() is None, peer.simulator.stderr()[-2000:]
+    peer.check_published()
+    peer.good_command_is_answered()
+    peer.check_published()
