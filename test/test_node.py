@@ -853,6 +853,19 @@ def test_an_oversized_trajectory_is_refused_before_it_is_unpacked(sim, capfd):
     assert np.all(np.array(probe.states[-1].position) == 0.0)  # nothing moved
 
 
+def test_warnings_are_throttled_by_kind_so_one_never_hides_another(sim, capfd):
+    node, probe = sim(preset='puma560')
+    for position in (10.0, 11.0, 12.0):  # clamped, three times within the second
+        node._apply_command(JointState(name=['joint1'], position=[position]))
+    node._apply_command(JointState(name=['nobody', 'joint2'], position=[0.0, 0.1]))
+    node._apply_command(JointState(name=['joint1', 'joint1'], position=[0.0, 0.1]))
+    probe.spin_for(0.2)
+    logged = capfd.readouterr().err
+    assert logged.count('joint_commands clamped to the limits: joint1') == 1
+    assert logged.count('joint_commands: skipped unknown joint(s) nobody') == 1
+    assert logged.count('joint_commands refused: ') == 1
+
+
 def test_a_warning_about_100000_unknown_names_is_one_short_line(sim, capfd):
     node, probe = sim(preset='puma560')
     names = [f'nobody_{k}' for k in range(100000)] + ['joint2']

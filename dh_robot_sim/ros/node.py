@@ -7,7 +7,9 @@ robot_markers and robot_description. All names are relative, so a namespace keep
 apart. The rules live in the pure core: parameters, commands, motion, markers, urdf.
 """
 
+import math
 import sys
+import time
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
@@ -69,6 +71,7 @@ class DhSimNode(Node):
             self.destroy_node()
             raise StartupError(shortened(f'{type(error).__name__}: {error}'.splitlines()[0]))
         self._rng = np.random.default_rng()
+        self._logged = {}  # the last time (monotonic s) a line of each kind went out
         self._motion = Motion(limits, 1.0 / self._value('sim_rate'))
         self._motion_timer = None
         self._pending_preset = None
@@ -208,7 +211,23 @@ class DhSimNode(Node):
             self._move_to(q)
 
     def _warn(self, text):
-        self.get_logger().warning(shortened(text), throttle_duration_sec=WARN_PERIOD)
+        if self._due(text):
+            self.get_logger().warning(shortened(text))
+
+    def _info(self, text):
+        if self._due(text):
+            self.get_logger().info(shortened(text))
+
+    def _due(self, text):
+        """Return whether a line of this kind (its words before the first ':') may go out."""
+        kind = text.partition(':')[0][:LOG_LENGTH]
+        now = time.monotonic()
+        if now - self._logged.get(kind, -math.inf) < WARN_PERIOD:
+            return False
+        if len(self._logged) > 1000:  # kinds come from a fixed set of messages; bound anyway
+            self._logged.clear()
+        self._logged[kind] = now
+        return True
 
     # ------------------------------------------------------------------ subscriptions
     def _on_command(self, message):
@@ -264,8 +283,7 @@ class DhSimNode(Node):
         if not message.points:
             if self._motion.trajectory is not None:
                 self._motion.stop()
-            self.get_logger().info('joint_trajectory with no points: stopped',
-                                   throttle_duration_sec=WARN_PERIOD)
+            self._info('joint_trajectory with no points: stopped')
             return
         try:
             trajectory = Trajectory(self.robot, *trajectory_arrays(message))
@@ -322,12 +340,12 @@ class DhSimNode(Node):
                 raise ValueError(problem)
         except ValueError as error:
             message = shortened(f'set refused, the running robot is unchanged: {error}')
-            self.get_logger().warning(message)
+            self._warn(message)
             return _answer(response, False, message)
         self._motion.set_limits(limits)
         self._install(robot, parameters)
         message = f'set: {robot!r}, home {self._describe(self.q)}'
-        self.get_logger().info(shortened(message))
+        self._info(message)
         return _answer(response, True, message)
 
     def _workspace_snapshot(self):
@@ -344,13 +362,13 @@ class DhSimNode(Node):
                                            save_header(name, self.robot))
         except ValueError as error:
             message = shortened(f'save refused: {error}')
-            self.get_logger().warning(message)
+            self._warn(message)
             return _answer(response, False, message)
         except OSError as error:
             message = shortened(f'save failed: {error}')
-            self.get_logger().warning(message)
+            self._warn(message)
             return _answer(response, False, message)
-        self.get_logger().info(shortened(f'saved {self.robot!r} to {written}'))
+        self._info(f'saved {self.robot!r} to {written}')
         return _answer(response, True, written)
 
     def destroy_node(self):
