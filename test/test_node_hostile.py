@@ -60,8 +60,8 @@ set_parameter = st.tuples(st.just('parameters'),
                           st.lists(st.tuples(st.sampled_from([s.name for s in PARAMETERS]),
                                              parameter_values), min_size=1, max_size=4))
 call_service = st.tuples(st.just('call'), st.sampled_from(SERVICES))
-joint_command = st.tuples(st.just('command'), st.tuples(st.lists(names, max_size=8),
-                                                          st.lists(numbers, max_size=8)))
+joint_command = st.tuples(st.just('command'), st.tuples(
+    st.lists(names, max_size=8), st.lists(numbers, max_size=8)))
 target_pose = st.tuples(st.just('target'), st.tuples(
     st.sampled_from(['', 'world', 'map']), st.lists(numbers, min_size=7, max_size=7)))
 trajectory = st.tuples(st.just('trajectory'), st.tuples(
