@@ -23,6 +23,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <!-- dh_sim_snapshot only -->
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- dh_sim_panel: viser has no rosdep key; pip install viser (requirements/common.txt) -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

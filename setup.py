@@ -26,13 +26,15 @@ setup(
     description='A generic D-H robot simulator node for ROS 2.',
     license='Apache-2.0',
     extras_require={
-        'test': ['pytest', 'hypothesis', 'yourdfpy', 'matplotlib', 'scipy'],
+        'test': ['pytest', 'hypothesis', 'yourdfpy', 'matplotlib', 'scipy', 'playwright'],
         'snapshot': ['matplotlib'],
+        'panel': ['viser'],
     },
     tests_require=['pytest', 'hypothesis', 'yourdfpy', 'matplotlib', 'scipy'],
     entry_points={
         'console_scripts': [
             'dh_sim_node = dh_robot_sim.ros.node:main',
+            'dh_sim_panel = dh_robot_sim.ros.panel:main',
             'dh_sim_fk = dh_robot_sim.cli:main',
             'dh_sim_snapshot = dh_robot_sim.snapshot:main',
         ],

@@ -76,6 +76,29 @@ def readout_text(transform):
                      for k, name in enumerate(('n', 'o', 'a', 'P')))
 
 
+def world_points(spec):
+    """Return a MarkerSpec's points in the world frame (K x 3, m)."""
+    return spec.points @ spec.pose[:3, :3].T + spec.pose[:3, 3]
+
+
+def room_of(specs):
+    """
+    Return the room box (min, max corners, m) of standing markers.
+
+    The box of the 'room' lines when there are any, else of every point and marker origin,
+    padded by 5%; a unit box around the origin when there is nothing.
+    """
+    room = [world_points(s) for s in specs if s.ns == 'room' and s.points is not None]
+    points = room or [world_points(s) if s.points is not None else s.pose[None, :3, 3]
+                      for s in specs]
+    if not points:
+        return -np.ones(3), np.ones(3)
+    cloud = np.vstack(points)
+    low, high = cloud.min(axis=0), cloud.max(axis=0)
+    pad = 0.05 * max(float(np.max(high - low)), 0.1)
+    return (low, high) if room else (low - pad, high + pad)
+
+
 def _translated(transform, offset):
     """Return ``transform`` moved by ``offset`` (3,) expressed in its own frame."""
     moved = transform.copy()

@@ -19,7 +19,7 @@ import numpy as np
 
 from .cli import (add_robot_arguments, clamp_with_warnings, EXIT_USAGE, OneLineParser,
                   robot_and_configuration)
-from .markers import readout_text, RobotScene
+from .markers import readout_text, RobotScene, room_of, world_points
 from .workspace import DEFAULT_SAMPLES, sample_workspace, workspace_spec
 
 DPI = 100
@@ -99,11 +99,6 @@ def render_view(view, output, width=960, height=640, azimuth=-60.0, elevation=25
     return output
 
 
-def _world_points(spec):
-    """Return a spec's points in the world frame (K x 3)."""
-    return spec.points @ spec.pose[:3, :3].T + spec.pose[:3, 3]
-
-
 def _layer(spec):
     """Return the stacking rank of a spec: the workspace cloud lowest, the red point on top."""
     if spec.kind == 'POINTS':
@@ -117,11 +112,11 @@ def _draw(axes, spec, polygons, zorder):
     if spec.ns == 'room':
         return
     if spec.kind == 'TRIANGLE_LIST':
-        axes.add_collection3d(polygons(_world_points(spec).reshape(-1, 3, 3),
+        axes.add_collection3d(polygons(world_points(spec).reshape(-1, 3, 3),
                                        facecolors=colour, edgecolors='none', zorder=zorder))
     elif spec.kind == 'LINE_LIST':
         width = 7.0 if spec.ns == 'links' else 1.2
-        for a, b in _world_points(spec).reshape(-1, 2, 3):
+        for a, b in world_points(spec).reshape(-1, 2, 3):
             axes.plot(*zip(a, b), color=colour, linewidth=width, solid_capstyle='round',
                       zorder=zorder)
     elif spec.kind in ('CYLINDER', 'CUBE'):
@@ -132,30 +127,17 @@ def _draw(axes, spec, polygons, zorder):
     elif spec.kind == 'SPHERE':
         axes.scatter(*spec.pose[:3, 3], color=colour, s=80, depthshade=False, zorder=zorder)
     elif spec.kind == 'SPHERE_LIST':
-        points = _world_points(spec)
+        points = world_points(spec)
         axes.scatter(points[:, 0], points[:, 1], points[:, 2], color=colour, s=25,
                      depthshade=False, zorder=zorder)
     elif spec.kind == 'POINTS':
-        points = _world_points(spec)
+        points = world_points(spec)
         colours = spec.colors[:, :3] if spec.colors is not None else colour
         axes.scatter(points[:, 0], points[:, 1], points[:, 2], c=colours, s=1.5, alpha=0.35,
                      depthshade=False, linewidths=0, zorder=zorder)
 
 
 # ---------------------------------------------------------------------- live
-def room_of(specs):
-    """Return the room box (min, max corners) of live markers: the 'room' lines, or all."""
-    room = [_world_points(s) for s in specs if s.ns == 'room' and s.points is not None]
-    points = room or [_world_points(s) if s.points is not None else s.pose[None, :3, 3]
-                      for s in specs]
-    if not points:
-        return -np.ones(3), np.ones(3)
-    cloud = np.vstack(points)
-    low, high = cloud.min(axis=0), cloud.max(axis=0)
-    pad = 0.05 * max(float(np.max(high - low)), 0.1)
-    return (low, high) if room else (low - pad, high + pad)
-
-
 def live_view(namespace='', timeout=5.0, with_workspace=False, ros_args=None):
     """
     Return the View of a running dh_sim_node, from its robot_markers and end_effector_pose.

@@ -162,12 +162,19 @@ class Simulator:
     pipe; and it ends with SIGTERM if pytest itself is killed.
     """
 
-    def __init__(self, *ros_args, cwd=None, env=None):
+    program = 'dh_sim_node'
+
+    def __init__(self, *ros_args, cwd=None, env=None, options=()):
         self._out = tempfile.TemporaryFile(mode='w+')
         self._err = tempfile.TemporaryFile(mode='w+')
         self.process = subprocess.Popen(
-            [executable('dh_sim_node'), '--ros-args', *ros_args], cwd=cwd, env=env,
+            [executable(self.program), *options, '--ros-args', *ros_args], cwd=cwd, env=env,
             stdout=self._out, stderr=self._err, text=True, preexec_fn=end_with_parent)
+
+    def stdout(self):
+        """Return what the process wrote on stdout so far."""
+        self._out.seek(0)
+        return self._out.read()
 
     def stderr(self):
         """Return what the node wrote on stderr so far."""
@@ -190,3 +197,22 @@ class Simulator:
         if self.process.poll() is None:
             self.process.kill()
             self.process.wait()
+
+
+class PanelProcess(Simulator):
+    """A dh_sim_panel subprocess serving 127.0.0.1:``port``."""
+
+    program = 'dh_sim_panel'
+
+    def __init__(self, port, *ros_args):
+        super().__init__(*(ros_args or ('--log-level', 'info')),
+                         options=('--host', '127.0.0.1', '--port', str(port)))
+        self.url = f'http://127.0.0.1:{port}'
+
+
+def free_port():
+    """Return a TCP port on 127.0.0.1 that nothing listens on now."""
+    import socket
+    with socket.socket() as probe:
+        probe.bind(('127.0.0.1', 0))
+        return probe.getsockname()[1]

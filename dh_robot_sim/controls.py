@@ -1,0 +1,199 @@
+"""
+What dh_sim_panel's controls show and send, as plain data: joints, units and the D-H table.
+
+The panel shows angles in degrees, as the seed did, and lengths in meters; the node's
+parameters and topics are in radians and meters (REP 103). The joints and their limits
+come from robot_description; the table from the node's parameters. Never imports rclpy.
+"""
+
+from dataclasses import dataclass, replace
+import math
+import xml.etree.ElementTree as ElementTree
+
+import numpy as np
+
+from .parameters import COLUMNS, POSE_PARAMETERS
+from .robot import JOINT_TYPES, MAX_JOINTS, PRISMATIC, REVOLUTE
+
+DEGREE = '°'
+METER = 'm'
+
+
+@dataclass(frozen=True, slots=True)
+class JointControl:
+    """A moving joint as the panel shows it: name, 'revolute' or 'prismatic', limits (rad/m)."""
+
+    name: str
+    joint_type: str
+    lower: float
+    upper: float
+
+    @property
+    def unit(self):
+        """Return the unit the panel shows the joint in: '°' or 'm'."""
+        return DEGREE if self.joint_type == REVOLUTE else METER
+
+    def shown(self, value):
+        """Return a joint value (rad / m) in the panel's unit (° / m)."""
+        return math.degrees(value) if self.joint_type == REVOLUTE else float(value)
+
+    def taken(self, shown):
+        """Return the joint value (rad / m) of a number in the panel's unit (° / m)."""
+        return math.radians(shown) if self.joint_type == REVOLUTE else float(shown)
+
+
+def joint_controls(description):
+    """
+    Return a JointControl per moving joint of a URDF text, in the order of the file.
+
+    A moving joint is a revolute or prismatic one with a <limit>; ValueError for text that
+    is not a URDF, naming what is wrong.
+    """
+    try:
+        root = ElementTree.fromstring(description)
+    except ElementTree.ParseError as error:
+        raise ValueError(f'robot_description is not XML: {error}')
+    if root.tag != 'robot':
+        raise ValueError(f"robot_description: the root element is <{root.tag}>, not <robot>")
+    controls = []
+    for joint in root.iter('joint'):
+        limit = joint.find('limit')
+        if joint.get('type') not in JOINT_TYPES or limit is None:
+            continue
+        try:
+            lower, upper = float(limit.get('lower')), float(limit.get('upper'))
+        except (TypeError, ValueError):
+            raise ValueError(f"robot_description: joint {joint.get('name')!r} has no numeric "
+                             'lower and upper limits')
+        controls.append(JointControl(joint.get('name'), joint.get('type'), lower, upper))
+    return controls
+
+
+@dataclass(frozen=True, slots=True)
+class TableRow:
+    """
+    One D-H row as the panel shows it.
+
+    theta and alpha in degrees, d and a in meters; joint_min, joint_max and joint_offset in
+    degrees for a revolute joint and meters for a prismatic one.
+    """
+
+    name: str
+    joint_type: str = REVOLUTE
+    theta: float = 0.0
+    d: float = 0.0
+    a: float = 0.0
+    alpha: float = 0.0
+    joint_min: float = -180.0
+    joint_max: float = 180.0
+    joint_offset: float = 0.0
+
+    def unit(self, column):
+        """Return the unit the panel shows ``column`` of this row in: '°' or 'm'."""
+        if column in ('theta', 'alpha'):
+            return DEGREE
+        if column in ('d', 'a'):
+            return METER
+        return DEGREE if self.joint_type == REVOLUTE else METER
+
+
+_ANGLE_IN_POSE = {'base_rpy', 'tool_rpy'}
+
+
+@dataclass(frozen=True, slots=True)
+class Table:
+    """The whole editable table: rows, the convention, and base and tool (rpy in degrees)."""
+
+    rows: tuple
+    convention: str = 'standard'
+    base_xyz: tuple = (0.0, 0.0, 0.0)
+    base_rpy: tuple = (0.0, 0.0, 0.0)
+    tool_xyz: tuple = (0.0, 0.0, 0.0)
+    tool_rpy: tuple = (0.0, 0.0, 0.0)
+
+    @classmethod
+    def from_parameters(cls, parameters):
+        """
+        Return the Table of a node's robot parameters (rad / m), as robot_to_parameters gives.
+
+        An empty joint_names or joint_offset stands for joint1..jointN and zeros.
+        """
+        types = list(parameters['joint_types'])
+        count = len(types)
+        names = list(parameters.get('joint_names') or [f'joint{k + 1}' for k in range(count)])
+        columns = {c: list(parameters.get(c) or ([0.0] * count if c == 'joint_offset' else []))
+                   for c in COLUMNS}
+        rows = []
+        for k in range(count):
+            values = {c: float(columns[c][k]) if k < len(columns[c]) else 0.0 for c in COLUMNS}
+            revolute = types[k] == REVOLUTE
+            for column in COLUMNS:
+                if column in ('theta', 'alpha') or (revolute and column.startswith('joint_')):
+                    values[column] = math.degrees(values[column])
+            rows.append(TableRow(names[k] if k < len(names) else f'joint{k + 1}', types[k],
+                                 **values))
+        pose = {name: tuple(math.degrees(v) if name in _ANGLE_IN_POSE else float(v)
+                            for v in parameters.get(name) or (0.0, 0.0, 0.0))
+                for name in POSE_PARAMETERS}
+        return cls(tuple(rows), parameters.get('convention') or 'standard', **pose)
+
+    def to_parameters(self):
+        """Return the node's robot parameters (rad / m) of this table, one list per column."""
+        parameters = {'joint_names': [row.name for row in self.rows],
+                      'joint_types': [row.joint_type for row in self.rows]}
+        for column in COLUMNS:
+            values = []
+            for row in self.rows:
+                value = float(getattr(row, column))
+                angle = column in ('theta', 'alpha') or (
+                    row.joint_type == REVOLUTE and column.startswith('joint_'))
+                values.append(math.radians(value) if angle else value)
+            parameters[column] = values
+        parameters['convention'] = self.convention
+        for name in POSE_PARAMETERS:
+            values = [float(v) for v in getattr(self, name)]
+            parameters[name] = [math.radians(v) for v in values] if name in _ANGLE_IN_POSE \
+                else values
+        return parameters
+
+    def with_row_added(self):
+        """Return the table with a row appended: a copy of the last one, renamed; or as is."""
+        if len(self.rows) >= MAX_JOINTS:
+            return self
+        last = self.rows[-1] if self.rows else TableRow('joint1')
+        taken = {row.name for row in self.rows}
+        number = len(self.rows) + 1
+        while f'joint{number}' in taken:
+            number += 1
+        return replace(self, rows=self.rows + (replace(last, name=f'joint{number}'),))
+
+    def with_row_removed(self):
+        """Return the table without its last row; a table of one row stays as it is."""
+        return replace(self, rows=self.rows[:-1]) if len(self.rows) > 1 else self
+
+    def with_cell(self, row, column, value):
+        """Return the table with one cell changed: ``column`` (a TableRow field) of row ``row``."""
+        rows = list(self.rows)
+        rows[row] = replace(rows[row], **{column: value})
+        return replace(self, rows=tuple(rows))
+
+
+def readout_markdown(transform, manipulability=None):
+    """
+    Return the seed's n, o, a, P readout of a 4x4 pose as a markdown table, 3 decimals.
+
+    The columns are the vectors n, o, a (unitless) and P (m), the rows x, y, z; the
+    manipulability follows when given.
+    """
+    shown = np.round(np.asarray(transform, dtype=float)[:3, :], 3) + 0.0
+    lines = ['| | n | o | a | P (m) |', '| --- | --- | --- | --- | --- |']
+    for axis, row in zip('xyz', shown):
+        lines.append(f'| {axis} | ' + ' | '.join(f'{v:.3f}' for v in row) + ' |')
+    if manipulability is not None:
+        lines.append('')
+        lines.append(f'manipulability: {manipulability:.4g}')
+    return '\n'.join(lines)
+
+
+__all__ = ['DEGREE', 'joint_controls', 'JointControl', 'METER', 'PRISMATIC', 'readout_markdown',
+           'Table', 'TableRow']

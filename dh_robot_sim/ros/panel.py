@@ -1,0 +1,519 @@
+"""
+dh_sim_panel: the seed's control panel in a browser, as a client of a running dh_sim_node.
+
+    dh_sim_panel [--host 127.0.0.1] [--port 8080] [--ros-args -r __ns:=/arm1]
+
+A viser server (its own threads) serves the page; rclpy spins this node in the main
+thread. The page shows what the node publishes (robot_markers applied as RViz applies
+them, workspace_markers behind a toggle, the n/o/a/P readout) and talks to it only through
+its public interface: a joint control sends joint_commands when a person edits it, the
+buttons call the services, the D-H table sets the parameters atomically and calls ~/set,
+and the gizmo at the tool publishes target_pose. Work from viser's threads is handed to
+the ROS thread through a queue and a guard condition.
+"""
+
+import argparse
+from dataclasses import replace
+import queue
+import sys
+
+from geometry_msgs.msg import PoseStamped
+import numpy as np
+from rcl_interfaces.msg import Parameter as ParameterMessage, ParameterEvent, ParameterType
+from rcl_interfaces.srv import GetParameters, SetParameters, SetParametersAtomically
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.logging import get_logger
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.utilities import remove_ros_args
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, String
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import Marker, MarkerArray
+
+from .conversions import pose_to_matrix, spec_from_marker
+from .node import NODE_NAME as SIMULATOR
+from .qos import LATCHED
+from ..controls import joint_controls, readout_markdown, Table
+from ..kinematics import matrix_to_quaternion
+from ..markers import room_of
+from ..parameters import PRESET_NAMES, ROBOT_PARAMETERS
+from ..robot import JOINT_TYPES
+from ..viewer import MarkerViewer
+
+PANEL_NAME = 'dh_sim_panel'
+FOLLOW_RATE = 30.0  # Hz: controls, readout and gizmo follow the robot at most this often
+LOOPBACK = ('127.0.0.1', 'localhost', '::1')
+SERVICES = ('home', 'random', 'set', 'workspace', 'save')
+_CONVENTIONS = ('standard', 'modified')
+
+
+class PanelNode(Node):
+    """The ROS side of the panel: subscriptions, clients, and the page it keeps current."""
+
+    def __init__(self, server, **kwargs):
+        super().__init__(PANEL_NAME, **kwargs)
+        self.server = server
+        self._work = queue.SimpleQueue()
+        self._wake = self.create_guard_condition(self._do_handed_work)
+        namespace = self.get_namespace()
+        self.simulator = (namespace.rstrip('/') + '/' + SIMULATOR)
+        self._namespace = namespace
+        self._present = None
+        self._description = None
+        self._controls = []
+        self._state = None
+        self._shown_state = None
+        self._pose = None
+        self._manipulability = None
+        self._dragging = False
+        self._pending_target = None
+        self._table = None
+        self._table_dirty = False
+        self._cells = []
+
+        self.commands = self.create_publisher(JointState, 'joint_commands', 10)
+        self.targets = self.create_publisher(PoseStamped, 'target_pose', 10)
+        self.create_subscription(JointState, 'joint_states', self._on_state, 10)
+        self.create_subscription(PoseStamped, 'end_effector_pose', self._on_pose, 10)
+        self.create_subscription(Float64, 'manipulability', self._on_manipulability, 10)
+        self.create_subscription(MarkerArray, 'robot_markers', self._on_markers, LATCHED)
+        self.create_subscription(MarkerArray, 'workspace_markers', self._on_workspace, LATCHED)
+        self.create_subscription(String, 'robot_description', self._on_description, LATCHED)
+        self.create_subscription(ParameterEvent, '/parameter_events', self._on_parameter_event,
+                                 10)
+        self._triggers = {name: self.create_client(Trigger, f'{self.simulator}/{name}')
+                          for name in SERVICES}
+        self._get_parameters = self.create_client(GetParameters,
+                                                  f'{self.simulator}/get_parameters')
+        self._set_parameters = self.create_client(SetParameters,
+                                                  f'{self.simulator}/set_parameters')
+        self._set_atomically = self.create_client(
+            SetParametersAtomically, f'{self.simulator}/set_parameters_atomically')
+        self._build_page()
+        self.create_timer(1.0 / FOLLOW_RATE, self._follow)
+        self.create_timer(0.5, self._watch_simulator)
+        self._watch_simulator()
+
+    # ------------------------------------------------------------------ threads
+    def hand(self, work):
+        """Run ``work()`` on the ROS thread soon; callable from any thread (viser's)."""
+        self._work.put(work)
+        self._wake.trigger()
+
+    def _do_handed_work(self):
+        while True:
+            try:
+                work = self._work.get_nowait()
+            except queue.Empty:
+                return
+            work()
+
+    # ------------------------------------------------------------------ the page
+    def _build_page(self):
+        gui = self.server.gui
+        self.status = gui.add_markdown(f'waiting for {SIMULATOR} in {self._namespace}')
+        self.joints_folder = gui.add_folder('Joints')
+        self._sliders = []
+        with gui.add_folder('Commands'):
+            for name in ('Home', 'Random', 'Set', 'Workspace', 'Save'):
+                button = gui.add_button(name)
+                button.on_click(self._button(name))
+            self.show_workspace = gui.add_checkbox('Show workspace', True)
+            self.show_workspace.on_update(
+                lambda _: self.workspace.set_visible(self.show_workspace.value))
+            self.answer = gui.add_markdown('')
+        with gui.add_folder('Readout'):
+            self.readout = gui.add_markdown('')
+        self.table_folder = gui.add_folder('D-H table', expand_by_default=False)
+        with self.table_folder:
+            self.preset = gui.add_dropdown('Preset', PRESET_NAMES, initial_value=PRESET_NAMES[0])
+            self.preset.on_update(self._on_preset_chosen)
+            add_row, remove_row = gui.add_button('Add row'), gui.add_button('Remove row')
+            add_row.on_click(lambda event: self.hand(lambda: self._edit_table(
+                self._table.with_row_added())) if event.client else None)
+            remove_row.on_click(lambda event: self.hand(lambda: self._edit_table(
+                self._table.with_row_removed())) if event.client else None)
+        self.robot = MarkerViewer(self.server.scene, '/robot')
+        self.workspace = MarkerViewer(self.server.scene, '/workspace')
+        self.gizmo = self.server.scene.add_transform_controls('/target', scale=0.2,
+                                                              visible=False)
+        self.gizmo.on_update(self._on_gizmo)
+        self.gizmo.on_drag_start(lambda _: setattr(self, '_dragging', True))
+        self.gizmo.on_drag_end(lambda _: setattr(self, '_dragging', False))
+
+    def _button(self, name):
+        def clicked(event):
+            if event.client is not None:
+                self.hand(lambda: self._call(name.lower()))
+        return clicked
+
+    def _show_answer(self, text):
+        self.answer.content = text
+
+    # ------------------------------------------------------------------ the simulator
+    def _watch_simulator(self):
+        """Show whether the simulator is on the graph; on its return, read its table."""
+        present = (SIMULATOR, self._namespace) in self.get_node_names_and_namespaces()
+        if present == self._present:
+            return
+        self._present = present
+        if present:
+            self.status.content = f'connected to {self.simulator}'
+            self._read_table()
+        else:
+            self.status.content = f'waiting for {SIMULATOR} in {self._namespace}'
+
+    def _call(self, service):
+        """Call ~/<service> and show the answer."""
+        client = self._triggers[service]
+        if not client.service_is_ready():
+            self._show_answer(f'{service}: {SIMULATOR} is not answering')
+            return
+        if service == 'set':
+            return self._set_table()
+        future = client.call_async(Trigger.Request())
+        future.add_done_callback(lambda done: self._show_answer(_answer_text(service, done)))
+
+    # ------------------------------------------------------------------ state
+    def _on_state(self, message):
+        self._state = message
+
+    def _on_pose(self, message):
+        self._pose = message
+
+    def _on_manipulability(self, message):
+        self._manipulability = message.data
+
+    def _follow(self):
+        """Move the controls, readout and gizmo to the latest state: FOLLOW_RATE at most."""
+        state = self._state
+        if state is not None and state is not self._shown_state:
+            self._shown_state = state
+            values = dict(zip(state.name, state.position))
+            for control, slider in zip(self._controls, self._sliders):
+                if control.name in values:
+                    shown = round(control.shown(values[control.name]), 6)
+                    if slider.value != shown:
+                        slider.value = shown
+        pose = self._pose
+        if pose is not None:
+            transform = pose_to_matrix(pose.pose)
+            self.readout.content = readout_markdown(transform, self._manipulability)
+            if not self._dragging:
+                x, y, z, w = matrix_to_quaternion(transform[:3, :3])
+                self.gizmo.wxyz, self.gizmo.position = (w, x, y, z), tuple(transform[:3, 3])
+                self.gizmo.visible = True
+            self._pose = None
+        if self._pending_target is not None:
+            self.targets.publish(self._pending_target)
+            self._pending_target = None
+
+    def _on_gizmo(self, event):
+        """The person dragged the gizmo: ask the IK for that tool pose (latest wins)."""
+        if event.client is None:
+            return
+        w, x, y, z = self.gizmo.wxyz
+        message = PoseStamped()
+        message.header.frame_id = self._frame_id()
+        p, o = message.pose.position, message.pose.orientation
+        p.x, p.y, p.z = (float(v) for v in self.gizmo.position)
+        o.x, o.y, o.z, o.w = float(x), float(y), float(z), float(w)
+        self._pending_target = message
+
+    def _frame_id(self):
+        """Return the frame the robot's markers are in: the simulator's frame_id."""
+        return self._marker_frame or 'world'
+
+    # ------------------------------------------------------------------ markers
+    _marker_frame = None
+
+    _framed_room = None
+
+    def _on_markers(self, array):
+        self._apply(self.robot, array, frame=True)
+        room = self.robot.specs.get(('room', 0))
+        if room is not None and room.points is not None:
+            key = room.points.tobytes()
+            if key != self._framed_room:
+                self._framed_room = key
+                self._frame_camera()
+
+    def _on_workspace(self, array):
+        self._apply(self.workspace, array)
+        self.workspace.set_visible(self.show_workspace.value)
+
+    def _apply(self, viewer, array, frame=False):
+        """Apply a MarkerArray to ``viewer`` in order: ADD, DELETE and DELETEALL by ns/id."""
+        for marker in array.markers:
+            if frame and marker.header.frame_id:
+                self._marker_frame = marker.header.frame_id
+            if marker.action == Marker.DELETEALL:
+                viewer.delete_all()
+            elif marker.action == Marker.DELETE:
+                viewer.delete(marker.ns, marker.id)
+            else:
+                viewer.add(spec_from_marker(marker))
+
+    def _frame_camera(self):
+        """Point the initial camera (and every open page's) at the robot's room."""
+        specs = list(self.robot.specs.values())
+        if not specs:
+            return
+        low, high = room_of(specs)
+        centre, size = (low + high) / 2.0, float(np.max(high - low))
+        eye = centre + size * np.array([0.75, -0.9, 0.45])
+        camera = self.server.initial_camera
+        camera.position, camera.look_at = tuple(eye), tuple(centre)
+        for client in self.server.get_clients().values():
+            client.camera.position, client.camera.look_at = tuple(eye), tuple(centre)
+
+    # ------------------------------------------------------------------ joints
+    def _on_description(self, message):
+        """Rebuild one control per moving joint when the robot changes."""
+        if message.data == self._description:
+            return
+        try:
+            controls = joint_controls(message.data)
+        except ValueError as error:
+            self.get_logger().warning(str(error)[:300], throttle_duration_sec=1.0)
+            return
+        self._description = message.data
+        for slider in self._sliders:
+            slider.remove()
+        self._sliders = []
+        self._controls = controls
+        with self.joints_folder:
+            for control in controls:
+                low, high = control.shown(control.lower), control.shown(control.upper)
+                step = 0.1 if control.unit == '°' else 0.001
+                slider = self.server.gui.add_slider(
+                    control.name, min=low, max=high, step=step,
+                    initial_value=min(max(0.0, low), high),
+                    marks=((low, f'{low:g} {control.unit}'), (high, f'{high:g} {control.unit}')),
+                    hint=f'{control.joint_type} joint, in {control.unit}')
+                slider.on_update(self._joint_edited(control, slider))
+                self._sliders.append(slider)
+        self._shown_state = None
+        self._read_table()
+
+    def _joint_edited(self, control, slider):
+        def edited(event):
+            if event.client is None:  # the panel following joint_states: never echoed
+                return
+            value = control.taken(slider.value)
+            self.hand(lambda: self.commands.publish(
+                JointState(name=[control.name], position=[value])))
+        return edited
+
+    # ------------------------------------------------------------------ the D-H table
+    def _on_parameter_event(self, event):
+        if event.node != self.simulator:
+            return
+        changed = {p.name for p in list(event.new_parameters) + list(event.changed_parameters)}
+        if changed & set(ROBOT_PARAMETERS) and not self._table_dirty:
+            self._read_table()
+
+    def _read_table(self):
+        """Ask the simulator for its table parameters; fill the cells from the answer."""
+        if not self._get_parameters.service_is_ready():
+            return
+        names = list(ROBOT_PARAMETERS) + ['preset']
+        future = self._get_parameters.call_async(GetParameters.Request(names=names))
+
+        def answered(done):
+            result = done.result()
+            if result is None or len(result.values) != len(names):
+                return
+            values = {name: Parameter.from_parameter_msg(ParameterMessage(
+                name=name, value=value)).value for name, value in zip(names, result.values)}
+            preset = values.pop('preset')
+            try:
+                table = Table.from_parameters(values)
+            except (KeyError, TypeError, ValueError):
+                return
+            if preset in PRESET_NAMES and self.preset.value != preset:
+                self.preset.value = preset
+            self._table_dirty = False
+            self._show_table(table)
+        future.add_done_callback(answered)
+
+    def _on_preset_chosen(self, event):
+        if event.client is None:
+            return
+        name = self.preset.value
+
+        def choose():
+            self._table_dirty = False
+            request = SetParameters.Request(parameters=[
+                Parameter('preset', value=name).to_parameter_msg()])
+            future = self._set_parameters.call_async(request)
+            future.add_done_callback(lambda done: self._show_answer(
+                _parameters_text(done, f'preset {name}: the table is filled; Set builds it')))
+        self.hand(choose)
+
+    def _edit_table(self, table):
+        self._table_dirty = True
+        self._show_table(table)
+
+    def _show_table(self, table):
+        """Rebuild the table's cells for ``table``."""
+        self._table = table
+        for handle in self._cells:
+            handle.remove()
+        self._cells = []
+        gui = self.server.gui
+
+        def cell(handle, field, row=None, convert=float):
+            def edited(event):
+                if event.client is None:
+                    return
+                value = handle.value
+
+                def take():
+                    if row is None:
+                        self._edit_table_field(field, convert(value))
+                    else:
+                        self._table_dirty = True
+                        self._table = self._table.with_cell(row, field, convert(value))
+                self.hand(take)
+            handle.on_update(edited)
+            return handle
+
+        with self.table_folder:
+            self._cells.append(cell(gui.add_dropdown(
+                'convention', _CONVENTIONS, initial_value=table.convention), 'convention',
+                convert=str))
+            for field, label in (('base_xyz', 'base xyz (m)'), ('base_rpy', 'base rpy (°)'),
+                                 ('tool_xyz', 'tool xyz (m)'), ('tool_rpy', 'tool rpy (°)')):
+                self._cells.append(cell(gui.add_vector3(label, tuple(getattr(table, field))),
+                                        field, convert=tuple))
+            for index, row in enumerate(table.rows):
+                folder = gui.add_folder(f'Row {index + 1}: {row.name}', expand_by_default=False)
+                self._cells.append(folder)
+                with folder:
+                    cell(gui.add_text('name', row.name), 'name', index, str)
+                    cell(gui.add_dropdown('type', JOINT_TYPES, initial_value=row.joint_type), 'joint_type',
+                         index, str)
+                    for field in ('theta', 'd', 'a', 'alpha', 'joint_min', 'joint_max',
+                                  'joint_offset'):
+                        label = {'theta': 'θ', 'alpha': 'α', 'joint_min': 'min',
+                                 'joint_max': 'max', 'joint_offset': 'offset'}.get(field, field)
+                        cell(gui.add_number(f'{label} ({row.unit(field)})',
+                                            float(getattr(row, field)), step=0.001),
+                             field, index)
+
+    def _edit_table_field(self, field, value):
+        self._table_dirty = True
+        self._table = replace(self._table, **{field: value})
+
+    def _set_table(self):
+        """Set: the cells as parameters, atomically; then ~/set. Show the refusal if any."""
+        if self._table is None:
+            self._call_set()
+            return
+        parameters = [Parameter(name, value=value).to_parameter_msg()
+                      for name, value in self._table.to_parameters().items()]
+        for message in parameters:  # typed as the node declares them, even when empty
+            if message.name in ('joint_names', 'joint_types'):
+                message.value.type = ParameterType.PARAMETER_STRING_ARRAY
+            elif message.name != 'convention':
+                message.value.type = ParameterType.PARAMETER_DOUBLE_ARRAY
+        future = self._set_atomically.call_async(
+            SetParametersAtomically.Request(parameters=parameters))
+
+        def answered(done):
+            result = done.result()
+            if result is None:
+                self._show_answer(f'set: {SIMULATOR} did not answer')
+            elif not result.result.successful:
+                self._show_answer(f'set refused, the running robot is unchanged: '
+                                  f'{result.result.reason}')
+            else:
+                self._call_set()
+        future.add_done_callback(answered)
+
+    def _call_set(self):
+        future = self._triggers['set'].call_async(Trigger.Request())
+
+        def answered(done):
+            self._show_answer(_answer_text('set', done))
+            result = done.result()
+            if result is not None and result.success:
+                self._table_dirty = False
+        future.add_done_callback(answered)
+
+
+def _answer_text(service, done):
+    """Return a Trigger answer as the page shows it."""
+    result = done.result()
+    if result is None:
+        return f'{service}: no answer'
+    return result.message if result.success else f'**refused**: {result.message}'
+
+
+def _parameters_text(done, success_text):
+    """Return a SetParameters answer as the page shows it."""
+    result = done.result()
+    if result is None or not result.results:
+        return 'no answer'
+    refused = [r.reason for r in result.results if not r.successful]
+    return f'**refused**: {"; ".join(refused)}' if refused else success_text
+
+
+def parse_arguments(argv):
+    """Return the panel's own options (--host, --port) from ``argv`` without the ROS ones."""
+    parser = argparse.ArgumentParser(prog=PANEL_NAME, description=__doc__.split('\n')[1])
+    parser.add_argument('--host', default='127.0.0.1',
+                        help='address to serve the page on (default 127.0.0.1: this machine)')
+    parser.add_argument('--port', type=int, default=8080, help='port (default 8080)')
+    return parser.parse_args(remove_ros_args(argv)[1:])
+
+
+def main(args=None):
+    """Serve the panel until Ctrl-C or SIGTERM; return 0, or 1 when it cannot start."""
+    argv = sys.argv if args is None else args
+    options = parse_arguments(argv)
+    try:
+        rclpy.init(args=argv)
+    except Exception as error:  # noqa: B902 - rcl's parse errors come as its own RCLError
+        print(f'[ERROR] [{PANEL_NAME}]: bad command-line arguments: '
+              f'{str(error).splitlines()[0] if str(error) else type(error).__name__}',
+              file=sys.stderr)
+        return 1
+    logger = get_logger(PANEL_NAME)
+    try:
+        import viser
+        server = viser.ViserServer(host=options.host, port=options.port, verbose=False)
+    except (OSError, RuntimeError) as error:
+        logger.error(f'cannot serve on {options.host}:{options.port}: {error}')
+        rclpy.try_shutdown()
+        return 1
+    server.gui.configure_theme(control_width='large')
+    node = None
+    try:
+        node = PanelNode(server)
+        host = options.host if ':' not in options.host else f'[{options.host}]'
+        print(f'{PANEL_NAME}: open http://{host}:{server.get_port()} for {node.simulator}',
+              flush=True)
+        if options.host not in LOOPBACK:
+            logger.warning(f'serving on {options.host}: anyone who can reach port '
+                           f'{server.get_port()} can move the robot')
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception:  # noqa: B902 - rcl's own error, when a signal ends the context mid-wait
+        if rclpy.ok():
+            raise
+    finally:
+        if node is not None:
+            node.destroy_node()
+        server.stop()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
+

@@ -1,0 +1,286 @@
+"""
+dh_sim_panel in a real browser (Debian's Chromium, WebGL by SwiftShader) against a real node.
+
+The page is driven as a person would: typing into boxes, clicking buttons, choosing from a
+list. What the node does is read off its own topics by a probe, never off the panel.
+"""
+
+import io
+import math
+import os
+import re
+import time
+
+from dh_robot_sim import load_preset
+import numpy as np
+import pytest
+import rclpy
+from ros_harness import free_port, PanelProcess, Probe, Simulator
+from sensor_msgs.msg import JointState
+
+pytestmark = pytest.mark.ros
+
+CHROMIUM = '/usr/bin/chromium'
+FIRST_FRAME = 60000  # ms: SwiftShader on a busy 2-core machine
+STEP = 30000  # ms for anything the page shows after an action
+
+if not os.path.exists(CHROMIUM):
+    pytest.skip(f'the panel tests need {CHROMIUM}: sudo apt-get install chromium',
+                allow_module_level=True)
+playwright_api = pytest.importorskip('playwright.sync_api')
+
+
+def number_box(page, label, folder=None):
+    """Return the number box of the control labelled exactly ``label`` (in ``folder``)."""
+    scope = '' if folder is None else (
+        f'//div[contains(@class, "mantine-Paper-root")][./div[normalize-space(text())='
+        f'"{folder}"]]')
+    return page.locator(f'xpath={scope}//label[normalize-space(text())="{label}"]'
+                        '/ancestor::div[contains(@class, "mantine-Flex-root")][1]'
+                        '//input[contains(@class, "NumberInput-input")]').first
+
+
+def shown_value(page, label):
+    """Return the number in the box of the control labelled ``label``."""
+    return float(number_box(page, label).input_value())
+
+
+def type_into(page, label, value, folder=None):
+    """Type ``value`` into the box of control ``label`` and press Enter, as a person does."""
+    box = number_box(page, label, folder)
+    box.click()
+    box.press('Control+A')
+    box.type(str(value))
+    box.press('Enter')
+
+
+def wait_until(condition, timeout=STEP / 1000, probe=None):
+    """Wait (spinning ``probe``) until ``condition()``; return whether it became true."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        if probe is not None:
+            probe.executor.spin_once(timeout_sec=0.05)
+        else:
+            time.sleep(0.05)
+    return condition()
+
+
+def close_notices(page):
+    """Close viser's notifications (the software-WebGL notice) so screenshots show the view."""
+    for button in page.locator('.mantine-Notification-closeButton').all():
+        button.click()
+
+
+def screenshot(page):
+    """Return the page as an RGB array."""
+    from matplotlib import image
+    return image.imread(io.BytesIO(page.screenshot()), format='png')[:, :, :3]
+
+
+class Session:
+    """A node, a panel, a probe on the node's topics, and a browser page on the panel."""
+
+    def __init__(self, browser, context, namespace=''):
+        ros_args = ('-r', f'__ns:={namespace}') if namespace else ()
+        self.simulator = Simulator('-p', 'preset:=puma560', *ros_args)
+        self.panel = PanelProcess(free_port(), *ros_args)
+        self.probe = Probe(context, namespace)
+        self.panel_commands = []
+        self.probe.node.create_subscription(
+            JointState, self.probe.prefix + 'joint_commands', self.panel_commands.append, 100)
+        self.requests = []
+        self.page = browser.new_page(viewport={'width': 1400, 'height': 900})
+        self.page.on('request', lambda request: self.requests.append(request.url))
+        self.probe.wait_for_subscriber(timeout=30.0)
+        assert wait_until(lambda: 'open http://' in self.panel.stdout(), 30.0), \
+            self.panel.stderr()
+        self.page.goto(self.panel.url)
+        self.page.get_by_text('connected to').wait_for(timeout=FIRST_FRAME)
+
+    def state(self):
+        """Return the node's latest joint_states as {name: value}."""
+        assert self.probe.spin_until(lambda: self.probe.states)
+        return dict(zip(self.probe.states[-1].name, self.probe.states[-1].position))
+
+    def close(self):
+        self.page.close()
+        self.probe.close()
+        results = [process.stop() for process in (self.panel, self.simulator)]
+        for code, err in results:
+            assert code == 0 and 'Traceback' not in err, err[-3000:]
+
+
+@pytest.fixture(scope='module')
+def browser():
+    """Yield Debian's Chromium, headless, with WebGL from SwiftShader."""
+    with playwright_api.sync_playwright() as playwright:
+        chromium = playwright.chromium.launch(
+            executable_path=CHROMIUM,
+            args=['--use-angle=swiftshader', '--enable-unsafe-swiftshader'])
+        yield chromium
+        chromium.close()
+
+
+@pytest.fixture(scope='module')
+def session(browser):
+    """Yield one Session for the module's tests, in a Context of its own."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    live = Session(browser, context)
+    try:
+        yield live
+    finally:
+        live.close()
+        rclpy.try_shutdown(context=context)
+
+
+PUMA = load_preset('puma560')
+
+
+def test_the_page_shows_every_joint_the_buttons_and_the_robot(session):
+    page = session.page
+    for name in PUMA.joint_names:
+        page.locator(f'xpath=//label[normalize-space(text())="{name}"]').wait_for(timeout=STEP)
+    for button in ('Home', 'Random', 'Set', 'Workspace', 'Save'):
+        assert page.get_by_role('button', name=button, exact=True).is_visible()
+    close_notices(page)
+    time.sleep(1.0)
+    picture = screenshot(page)
+    view = picture[:, :950]  # left of the controls
+    cone_green = np.all(np.abs(view - np.array([0.3, 0.75, 0.3])) < 0.2, axis=2)
+    red = (view[:, :, 0] > 0.45) & (view[:, :, 1] < 0.2) & (view[:, :, 2] < 0.2)
+    assert cone_green.sum() > 50, 'no green cone drawn'
+    assert red.sum() > 10, 'no red end effector drawn'
+
+
+def test_typing_into_a_box_moves_that_joint_and_past_a_limit_ends_at_it(session):
+    page, before = session.page, session.state()
+    type_into(page, 'joint2', 30)
+    assert wait_until(lambda: abs(session.state()['joint2'] - math.radians(30)) < 1e-6,
+                      probe=session.probe)
+    moved = session.state()
+    assert all(moved[n] == before[n] for n in PUMA.joint_names if n != 'joint2')
+    type_into(page, 'joint1', 999)
+    upper = float(PUMA.upper[0])
+    assert wait_until(lambda: abs(session.state()['joint1'] - upper) < 1e-9,
+                      probe=session.probe)
+    assert wait_until(lambda: abs(shown_value(page, 'joint1') - math.degrees(upper)) < 0.01)
+
+
+def test_random_and_home_move_the_robot_and_the_controls_and_readout_follow(session):
+    page = session.page
+    for button, check in (('Random', lambda q: np.any(q != 0.0)),
+                          ('Home', lambda q: np.all(q == PUMA.home))):
+        page.get_by_role('button', name=button, exact=True).click()
+        assert wait_until(lambda: check(np.array(list(session.state().values()))),
+                          probe=session.probe), button
+        q = session.state()
+        assert wait_until(lambda: all(abs(shown_value(page, n) - math.degrees(q[n])) < 0.01
+                                      for n in PUMA.joint_names)), (
+            button, [shown_value(page, n) for n in PUMA.joint_names],
+            [math.degrees(q[n]) for n in PUMA.joint_names])
+        x = PUMA.fk(np.array([q[n] for n in PUMA.joint_names]))[0, 3]
+        assert wait_until(lambda: f'{x:.3f}' in page.locator('table').last.inner_text()
+                          .replace('\u2212', '-')), button
+        page.get_by_text(f'{button.lower()}: joint1=').wait_for(timeout=STEP)
+
+
+def test_a_command_from_another_node_moves_the_controls(session):
+    q = np.radians([10.0, 20.0, -30.0, 40.0, -50.0, 60.0])
+    session.probe.command_and_wait(PUMA.joint_names, q)
+    assert wait_until(lambda: all(abs(shown_value(session.page, n) - math.degrees(v)) < 0.01
+                                  for n, v in zip(PUMA.joint_names, q)))
+
+
+def test_an_idle_panel_sends_no_command(session):
+    session.probe.spin_for(0.5)
+    session.panel_commands.clear()
+    assert session.probe.call('random').success  # the robot moves; the panel follows
+    session.probe.spin_for(2.0)
+    assert session.panel_commands == []
+
+
+def test_the_screenshot_differs_where_the_robot_moved(session):
+    page = session.page
+    close_notices(page)
+    session.probe.command_and_wait(PUMA.joint_names, np.zeros(6))
+    time.sleep(1.5)
+    before = screenshot(page)
+    session.probe.command_and_wait(['joint1', 'joint2'], [math.radians(120), math.radians(60)])
+    time.sleep(1.5)
+    after = screenshot(page)
+    changed = np.any(np.abs(after - before) > 0.1, axis=2)
+    assert changed[:, :950].sum() > 500, 'the view did not change'
+    rows, columns = np.nonzero(changed[:, :950])
+    # the change is where the arm is: around the scene's middle, not spread over the page
+    assert np.ptp(columns) < 700 and np.ptp(rows) < 700
+
+
+def test_a_bad_table_edit_is_refused_with_the_reason_and_the_robot_stays(session):
+    page = session.page
+    description = session.probe.descriptions[-1].data if session.probe.descriptions else None
+    page.get_by_text('D-H table').click()
+    page.get_by_text('Row 2: joint2').click()
+    type_into(page, 'min (°)', 500, folder='Row 2: joint2')
+    page.get_by_role('button', name='Set', exact=True).click()
+    answer = page.locator('p', has_text='refused').first
+    answer.wait_for(timeout=STEP)
+    assert re.search(r'refused.*joint2', answer.inner_text()), answer.inner_text()
+    session.probe.spin_for(0.5)
+    if description is not None:
+        assert session.probe.descriptions[-1].data == description
+
+
+def test_preset_then_set_draws_the_new_robot_with_its_own_joints(session):
+    page = session.page
+    scara = load_preset('scara')
+    page.get_by_role('combobox', name='Preset').click()
+    page.get_by_role('option', name='scara', exact=True).click()
+    page.get_by_text('preset scara: the table is filled').wait_for(timeout=STEP)
+    page.get_by_role('button', name='Set', exact=True).click()
+    page.get_by_text('set: Robot(4 joints').wait_for(timeout=STEP)
+    for name in scara.joint_names:
+        page.locator(f'xpath=//label[normalize-space(text())="{name}"]').wait_for(timeout=STEP)
+    assert session.probe.spin_until(lambda: len(session.state()) == scara.dof)
+    assert list(session.state()) == list(scara.joint_names)
+
+
+def test_the_page_requests_nothing_from_outside_127_0_0_1(session):
+    hosts = {re.match(r'\w+://([^/]+)', url)[1] for url in session.requests
+             if re.match(r'\w+://', url)}
+    assert hosts and all(host.startswith('127.0.0.1:') for host in hosts), hosts
+
+
+def test_the_page_waits_for_the_node_and_recovers_when_it_restarts(browser):
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    panel = PanelProcess(free_port(), '-r', '__ns:=/lonely')
+    page = browser.new_page()
+    simulator = None
+    try:
+        assert wait_until(lambda: 'open http://' in panel.stdout(), 30.0), panel.stderr()
+        page.goto(panel.url)
+        page.get_by_text('waiting for dh_sim_node in /lonely').wait_for(timeout=FIRST_FRAME)
+        second = browser.new_page()  # several browsers at once
+        second.goto(panel.url)
+        second.get_by_text('waiting for dh_sim_node in /lonely').wait_for(timeout=FIRST_FRAME)
+        simulator = Simulator('-p', 'preset:=scara', '-r', '__ns:=/lonely')
+        for view in (page, second):
+            view.get_by_text('connected to /lonely/dh_sim_node').wait_for(timeout=FIRST_FRAME)
+            view.locator('xpath=//label[normalize-space(text())="joint1"]').wait_for(
+                timeout=STEP)
+        second.close()
+        assert simulator.stop()[0] == 0
+        page.get_by_text('waiting for dh_sim_node in /lonely').wait_for(timeout=STEP)
+        simulator = Simulator('-p', 'preset:=puma560', '-r', '__ns:=/lonely')
+        page.get_by_text('connected to /lonely/dh_sim_node').wait_for(timeout=FIRST_FRAME)
+        page.locator('xpath=//label[normalize-space(text())="joint6"]').wait_for(timeout=STEP)
+    finally:
+        page.close()
+        if simulator is not None:
+            simulator.stop()
+        code, err = panel.stop()
+        rclpy.try_shutdown(context=context)
+    assert code == 0 and 'Traceback' not in err, err[-3000:]
