@@ -54,7 +54,7 @@ def joint_controls(description):
     except ElementTree.ParseError as error:
         raise ValueError(f'robot_description is not XML: {error}')
     if root.tag != 'robot':
-        raise ValueError(f"robot_description: the root element is <{root.tag}>, not <robot>")
+        raise ValueError(f'robot_description: the root element is <{root.tag}>, not <robot>')
     controls = []
     for joint in root.iter('joint'):
         limit = joint.find('limit')

@@ -1,8 +1,10 @@
 """
-The simulator with robot_state_publisher, RViz and joint_state_publisher_gui.
+The simulator with its browser panel, robot_state_publisher and RViz.
 
-ros2 launch dh_robot_sim view.launch.py preset:=puma560
-The GUI's sliders publish on joint_commands; the simulator clamps them and publishes
+ros2 launch dh_robot_sim view.launch.py preset:=puma560 port:=8080
+The panel (open the address it prints) sends joint_commands only when a person edits a
+joint, so Home, Random, trajectories and target poses are never undone by it, as
+joint_state_publisher_gui's 10 Hz republishing would. The simulator publishes
 joint_states, which robot_state_publisher turns into TF for every D-H frame.
 """
 
@@ -25,8 +27,8 @@ def generate_launch_description():
              output='screen', parameters=[{'preset': LaunchConfiguration('preset')}]),
         Node(package='robot_state_publisher', executable='robot_state_publisher',
              name='robot_state_publisher', output='screen'),
-        Node(package='joint_state_publisher_gui', executable='joint_state_publisher_gui',
-             name='joint_state_publisher_gui',
-             remappings=[('joint_states', 'joint_commands')]),
+        DeclareLaunchArgument('port', default_value='8080', description="the panel's port"),
+        Node(package='dh_robot_sim', executable='dh_sim_panel', name='dh_sim_panel',
+             output='screen', arguments=['--port', LaunchConfiguration('port')]),
         Node(package='rviz2', executable='rviz2', name='rviz2', arguments=['-d', rviz_config]),
     ])

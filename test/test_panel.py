@@ -12,6 +12,8 @@ import re
 import time
 
 from dh_robot_sim import load_preset
+from dh_robot_sim.ros.conversions import pose_to_matrix
+from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
 import rclpy
@@ -82,11 +84,12 @@ def screenshot(page):
 class Session:
     """A node, a panel, a probe on the node's topics, and a browser page on the panel."""
 
-    def __init__(self, browser, context, namespace=''):
-        ros_args = ('-r', f'__ns:={namespace}') if namespace else ()
-        self.simulator = Simulator('-p', 'preset:=puma560', *ros_args)
-        self.panel = PanelProcess(free_port(), *ros_args)
-        self.probe = Probe(context, namespace)
+    def __init__(self, browser, context, folder):
+        self.save_path = os.path.join(folder, 'saved.yaml')
+        self.simulator = Simulator('-p', 'preset:=puma560', '-p', 'workspace_samples:=3000',
+                                   '-p', f'save_path:={self.save_path}')
+        self.panel = PanelProcess(free_port())
+        self.probe = Probe(context)
         self.panel_commands = []
         self.probe.node.create_subscription(
             JointState, self.probe.prefix + 'joint_commands', self.panel_commands.append, 100)
@@ -124,11 +127,11 @@ def browser():
 
 
 @pytest.fixture(scope='module')
-def session(browser):
+def session(browser, tmp_path_factory):
     """Yield one Session for the module's tests, in a Context of its own."""
     context = rclpy.Context()
     rclpy.init(context=context)
-    live = Session(browser, context)
+    live = Session(browser, context, str(tmp_path_factory.mktemp('panel')))
     try:
         yield live
     finally:
@@ -218,6 +221,62 @@ def test_the_screenshot_differs_where_the_robot_moved(session):
     assert np.ptp(columns) < 700 and np.ptp(rows) < 700
 
 
+def test_workspace_and_save_answer_and_the_cloud_shows_behind_its_toggle(session):
+    page = session.page
+    page.get_by_role('button', name='Workspace', exact=True).click()
+    page.get_by_text('workspace: 3000 samples; bounding box (m):').wait_for(timeout=STEP)
+    assert session.probe.spin_until(lambda: session.probe.workspaces)
+    close_notices(page)
+    time.sleep(1.5)
+    shown = screenshot(page)
+    page.get_by_label('Show workspace').uncheck()
+    time.sleep(1.5)
+    hidden = screenshot(page)
+    assert np.any(np.abs(shown - hidden) > 0.1, axis=2)[:, :950].sum() > 200
+    page.get_by_label('Show workspace').check()
+    page.get_by_role('button', name='Save', exact=True).click()
+    page.get_by_text(session.save_path).wait_for(timeout=STEP)
+    assert load_preset(session.save_path) == PUMA
+
+
+def test_dragging_the_gizmo_at_the_tool_publishes_target_pose_and_the_arm_follows(session):
+    page, probe = session.page, session.probe
+    targets = []
+    probe.node.create_subscription(PoseStamped, 'target_pose', targets.append, 100)
+    probe.command_and_wait(PUMA.joint_names, [0.0, 0.5, -1.0, 0.0, 0.5, 0.0])
+    close_notices(page)
+    time.sleep(2.0)
+    view = screenshot(page)[:800, 100:950]
+    # the gizmo's x arrow is drawn in its own pink, #ff2060
+    pink = (view[:, :, 0] > 0.85) & (view[:, :, 1] < 0.35) & (view[:, :, 2] > 0.25) & (
+        view[:, :, 2] < 0.7)
+    rows, columns = np.nonzero(pink)
+    assert len(rows) > 20, 'no gizmo drawn at the tool'
+    tip = np.argmax(columns)  # the arrow head, away from the wrist
+    x, y = float(columns[tip] + 100 - 4), float(rows[tip])
+    before = session.state()
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for step in range(1, 9):  # along the arrow, at a person's pace
+        page.mouse.move(x + 2 * step, y + step)
+        probe.spin_for(0.05)
+    page.mouse.up()
+    assert probe.spin_until(lambda: targets and session.state() != before)
+    count = None
+    while count != len(targets):  # until the drag's last target has come
+        count = len(targets)
+        probe.spin_for(0.5)
+    assert {message.header.frame_id for message in targets} == {'world'}
+    start = PUMA.fk(np.array([before[n] for n in PUMA.joint_names]))
+    last = pose_to_matrix(targets[-1].pose)
+    np.testing.assert_allclose(last[:3, :3], start[:3, :3], atol=1e-9)  # the tool's own
+    assert np.linalg.norm(last[:3, 3] - start[:3, 3]) > 0.005  # moved along the arrow
+    # the arm followed: it stands at one of the targets (the last it could reach) exactly
+    assert probe.spin_until(lambda: probe.poses and any(
+        np.allclose(pose_to_matrix(probe.poses[-1].pose), pose_to_matrix(t.pose), atol=1e-6)
+        for t in targets[1:])), session.simulator.stderr()[-600:]
+
+
 def test_a_bad_table_edit_is_refused_with_the_reason_and_the_robot_stays(session):
     page = session.page
     description = session.probe.descriptions[-1].data if session.probe.descriptions else None
@@ -245,6 +304,21 @@ def test_preset_then_set_draws_the_new_robot_with_its_own_joints(session):
         page.locator(f'xpath=//label[normalize-space(text())="{name}"]').wait_for(timeout=STEP)
     assert session.probe.spin_until(lambda: len(session.state()) == scara.dof)
     assert list(session.state()) == list(scara.joint_names)
+
+
+def test_a_row_added_and_set_makes_a_robot_with_one_more_joint(session):
+    page = session.page
+    joints = list(session.state())
+    page.get_by_role('button', name='Add row', exact=True).click()
+    row = f'Row {len(joints) + 1}: joint{len(joints) + 1}'
+    page.get_by_text(row).wait_for(timeout=STEP)
+    page.get_by_role('button', name='Set', exact=True).click()
+    page.get_by_text(f'set: Robot({len(joints) + 1} joints').wait_for(timeout=STEP)
+    assert session.probe.spin_until(lambda: len(session.state()) == len(joints) + 1)
+    page.get_by_role('button', name='Remove row', exact=True).click()
+    page.get_by_text(row).wait_for(state='detached', timeout=STEP)
+    page.get_by_role('button', name='Set', exact=True).click()
+    assert session.probe.spin_until(lambda: list(session.state()) == joints, 20.0)
 
 
 def test_the_page_requests_nothing_from_outside_127_0_0_1(session):

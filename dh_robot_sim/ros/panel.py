@@ -13,9 +13,11 @@ the ROS thread through a queue and a guard condition.
 """
 
 import argparse
+import math
 from dataclasses import replace
 import queue
 import sys
+import time
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
@@ -36,7 +38,6 @@ from .conversions import pose_to_matrix, spec_from_marker
 from .node import NODE_NAME as SIMULATOR
 from .qos import LATCHED
 from ..controls import joint_controls, readout_markdown, Table
-from ..kinematics import matrix_to_quaternion
 from ..markers import room_of
 from ..parameters import PRESET_NAMES, ROBOT_PARAMETERS
 from ..robot import JOINT_TYPES
@@ -44,6 +45,7 @@ from ..viewer import MarkerViewer
 
 PANEL_NAME = 'dh_sim_panel'
 FOLLOW_RATE = 30.0  # Hz: controls, readout and gizmo follow the robot at most this often
+DRAG_PAUSE = 0.5  # s without a drag update after which the gizmo follows the tool again
 LOOPBACK = ('127.0.0.1', 'localhost', '::1')
 SERVICES = ('home', 'random', 'set', 'workspace', 'save')
 _CONVENTIONS = ('standard', 'modified')
@@ -67,7 +69,6 @@ class PanelNode(Node):
         self._shown_state = None
         self._pose = None
         self._manipulability = None
-        self._dragging = False
         self._pending_target = None
         self._table = None
         self._table_dirty = False
@@ -137,11 +138,10 @@ class PanelNode(Node):
                 self._table.with_row_removed())) if event.client else None)
         self.robot = MarkerViewer(self.server.scene, '/robot')
         self.workspace = MarkerViewer(self.server.scene, '/workspace')
-        self.gizmo = self.server.scene.add_transform_controls('/target', scale=0.2,
-                                                              visible=False)
+        # Translation only: the tool keeps the orientation it had when the drag began.
+        self.gizmo = self.server.scene.add_transform_controls(
+            '/target', scale=0.2, disable_rotations=True, visible=False)
         self.gizmo.on_update(self._on_gizmo)
-        self.gizmo.on_drag_start(lambda _: setattr(self, '_dragging', True))
-        self.gizmo.on_drag_end(lambda _: setattr(self, '_dragging', False))
 
     def _button(self, name):
         def clicked(event):
@@ -201,25 +201,34 @@ class PanelNode(Node):
         if pose is not None:
             transform = pose_to_matrix(pose.pose)
             self.readout.content = readout_markdown(transform, self._manipulability)
-            if not self._dragging:
-                x, y, z, w = matrix_to_quaternion(transform[:3, :3])
-                self.gizmo.wxyz, self.gizmo.position = (w, x, y, z), tuple(transform[:3, 3])
+            self._tool_orientation = pose.pose.orientation
+            if time.monotonic() - self._dragged_at > DRAG_PAUSE:
+                self.gizmo.position = tuple(transform[:3, 3])
                 self.gizmo.visible = True
             self._pose = None
         if self._pending_target is not None:
             self.targets.publish(self._pending_target)
             self._pending_target = None
 
+    _tool_orientation = None
+    _drag_orientation = None
+    _dragged_at = -math.inf
+
     def _on_gizmo(self, event):
-        """The person dragged the gizmo: ask the IK for that tool pose (latest wins)."""
+        """Ask the IK for the tool position the person dragged the gizmo to (the latest wins)."""
         if event.client is None:
             return
-        w, x, y, z = self.gizmo.wxyz
+        now = time.monotonic()
+        if now - self._dragged_at > DRAG_PAUSE:  # a new drag: hold the tool's orientation
+            self._drag_orientation = self._tool_orientation
+        self._dragged_at = now
+        if self._drag_orientation is None:
+            return
         message = PoseStamped()
         message.header.frame_id = self._frame_id()
-        p, o = message.pose.position, message.pose.orientation
+        message.pose.orientation = self._drag_orientation
+        p = message.pose.position
         p.x, p.y, p.z = (float(v) for v in self.gizmo.position)
-        o.x, o.y, o.z, o.w = float(x), float(y), float(z), float(w)
         self._pending_target = message
 
     def _frame_id(self):
@@ -394,8 +403,8 @@ class PanelNode(Node):
                 self._cells.append(folder)
                 with folder:
                     cell(gui.add_text('name', row.name), 'name', index, str)
-                    cell(gui.add_dropdown('type', JOINT_TYPES, initial_value=row.joint_type), 'joint_type',
-                         index, str)
+                    cell(gui.add_dropdown('type', JOINT_TYPES, initial_value=row.joint_type),
+                         'joint_type', index, str)
                     for field in ('theta', 'd', 'a', 'alpha', 'joint_min', 'joint_max',
                                   'joint_offset'):
                         label = {'theta': 'θ', 'alpha': 'α', 'joint_min': 'min',
@@ -516,4 +525,3 @@ def main(args=None):
 
 if __name__ == '__main__':
     sys.exit(main())
-
