@@ -38,11 +38,12 @@ def _shape(spec):
     """
     Return (style, points) of a marker: what must be equal for it to be moved, not redrawn.
 
-    A line marker whose style is unchanged takes new points in place.
+    A line, a one-colour cloud or a label whose style is unchanged takes its new points or
+    text in place.
     """
     points = None if spec.points is None else spec.points.tobytes()
     colors = None if spec.colors is None else np.asarray(spec.colors, dtype=float).tobytes()
-    return (spec.kind, spec.scale, tuple(spec.color), colors, spec.text), points
+    return (spec.kind, spec.scale, tuple(spec.color), colors), (points, spec.text)
 
 
 def _segments(spec):
@@ -91,7 +92,10 @@ def draw(scene, name, spec):
 
 
 def _points_in_place(handle, spec):
-    """Give a drawn line or one-colour cloud ``spec``'s points; return whether it could."""
+    """Give a drawn line, cloud or label ``spec``'s points or text; return whether it could."""
+    if spec.kind == 'TEXT_VIEW_FACING':
+        handle.text = spec.text or ''
+        return True
     if spec.kind in ('LINE_LIST', 'LINE_STRIP'):
         segments = _segments(spec)
         if len(segments):

@@ -204,10 +204,15 @@ class PanelProcess(Simulator):
 
     program = 'dh_sim_panel'
 
-    def __init__(self, port, *ros_args):
+    def __init__(self, port, *ros_args, host='127.0.0.1'):
         super().__init__(*(ros_args or ('--log-level', 'info')),
-                         options=('--host', '127.0.0.1', '--port', str(port)))
-        self.url = f'http://127.0.0.1:{port}'
+                         options=('--host', host, '--port', str(port)))
+        self.url = f'http://{host}:{port}'
+
+    @classmethod
+    def on_host(cls, host, port):
+        """Start a panel serving ``host``:``port``."""
+        return cls(port, host=host)
 
 
 def free_port():

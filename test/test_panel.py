@@ -26,11 +26,6 @@ CHROMIUM = '/usr/bin/chromium'
 FIRST_FRAME = 60000  # ms: SwiftShader on a busy 2-core machine
 STEP = 30000  # ms for anything the page shows after an action
 
-if not os.path.exists(CHROMIUM):
-    pytest.skip(f'the panel tests need {CHROMIUM}: sudo apt-get install chromium',
-                allow_module_level=True)
-playwright_api = pytest.importorskip('playwright.sync_api')
-
 
 def number_box(page, label, folder=None):
     """Return the number box of the control labelled exactly ``label`` (in ``folder``)."""
@@ -117,7 +112,11 @@ class Session:
 
 @pytest.fixture(scope='module')
 def browser():
-    """Yield Debian's Chromium, headless, with WebGL from SwiftShader."""
+    """Yield Debian's Chromium, headless, with WebGL from SwiftShader; skip without it."""
+    if not os.path.exists(CHROMIUM):
+        pytest.skip(f'the browser tests need {CHROMIUM}; install it with: '
+                    'sudo apt-get install chromium')
+    playwright_api = pytest.importorskip('playwright.sync_api')
     with playwright_api.sync_playwright() as playwright:
         chromium = playwright.chromium.launch(
             executable_path=CHROMIUM,
@@ -358,3 +357,26 @@ def test_the_page_waits_for_the_node_and_recovers_when_it_restarts(browser):
         code, err = panel.stop()
         rclpy.try_shutdown(context=context)
     assert code == 0 and 'Traceback' not in err, err[-3000:]
+
+
+def test_serving_beyond_loopback_warns_that_anyone_can_move_the_robot():
+    panel = PanelProcess.on_host('0.0.0.0', free_port())
+    assert wait_until(lambda: 'open http://0.0.0.0:' in panel.stdout(), 30.0), panel.stderr()
+    code, err = panel.stop()
+    assert code == 0 and 'Traceback' not in err, err
+    assert re.search(r'serving on 0\.0\.0\.0: anyone who can reach port \d+ can move the '
+                     'robot', err), err
+
+
+def test_a_port_in_use_is_said_and_the_next_free_one_is_served():
+    import socket
+    with socket.socket() as taken:
+        taken.bind(('127.0.0.1', 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        panel = PanelProcess(port)
+        assert wait_until(lambda: 'open http://' in panel.stdout(), 30.0), panel.stderr()
+        served = int(re.search(r'open http://127\.0\.0\.1:(\d+)', panel.stdout())[1])
+        code, err = panel.stop()
+    assert served != port and code == 0, err
+    assert f'port {port} is in use; serving on {served}' in err, err

@@ -13,8 +13,8 @@ the ROS thread through a queue and a guard condition.
 """
 
 import argparse
-import math
 from dataclasses import replace
+import math
 import queue
 import sys
 import time
@@ -503,12 +503,14 @@ def main(args=None):
     node = None
     try:
         node = PanelNode(server)
-        host = options.host if ':' not in options.host else f'[{options.host}]'
-        print(f'{PANEL_NAME}: open http://{host}:{server.get_port()} for {node.simulator}',
-              flush=True)
+        if server.get_port() != options.port:
+            logger.warning(f'port {options.port} is in use; serving on {server.get_port()}')
         if options.host not in LOOPBACK:
             logger.warning(f'serving on {options.host}: anyone who can reach port '
                            f'{server.get_port()} can move the robot')
+        host = options.host if ':' not in options.host else f'[{options.host}]'
+        print(f'{PANEL_NAME}: open http://{host}:{server.get_port()} for {node.simulator}',
+              flush=True)
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

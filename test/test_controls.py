@@ -1,0 +1,91 @@
+"""The panel's controls as plain data: joints from a URDF, degrees, and the D-H table."""
+
+import math
+
+from dh_robot_sim import load_preset, PRESETS
+from dh_robot_sim.controls import joint_controls, readout_markdown, Table, TableRow
+from dh_robot_sim.markers import readout_text
+from dh_robot_sim.parameters import robot_from_parameters, robot_to_parameters
+from dh_robot_sim.robot import MAX_JOINTS
+from dh_robot_sim.urdf import robot_to_urdf
+from hypothesis import given, settings, strategies as st
+import numpy as np
+import pytest
+from strategies import robots
+
+
+@pytest.mark.parametrize('name', PRESETS)
+def test_one_control_per_joint_with_its_name_type_and_limits(name):
+    robot = load_preset(name)
+    controls = joint_controls(robot_to_urdf(robot))
+    assert [c.name for c in controls] == list(robot.joint_names)
+    assert [c.joint_type for c in controls] == list(robot.joint_types)
+    np.testing.assert_array_equal([c.lower for c in controls], robot.lower)
+    np.testing.assert_array_equal([c.upper for c in controls], robot.upper)
+
+
+def test_revolute_joints_are_shown_in_degrees_and_prismatic_in_meters():
+    revolute, prismatic = joint_controls(robot_to_urdf(load_preset('stanford')))[2:4][::-1]
+    assert (revolute.unit, prismatic.unit) == ('°', 'm')
+    assert revolute.shown(math.pi / 2) == pytest.approx(90.0)
+    assert revolute.taken(-45.0) == pytest.approx(-math.pi / 4)
+    assert prismatic.shown(0.25) == 0.25 and prismatic.taken(0.25) == 0.25
+
+
+@pytest.mark.parametrize('text, words', [
+    ('not xml <', 'robot_description is not XML'),
+    ('<html/>', 'the root element is <html>, not <robot>'),
+    ('<robot><joint name="j" type="revolute"><limit lower="a" upper="1"/></joint></robot>',
+     "joint 'j' has no numeric lower and upper limits"),
+])
+def test_a_description_that_is_not_a_urdf_is_refused_naming_what_is_wrong(text, words):
+    with pytest.raises(ValueError, match=words):
+        joint_controls(text)
+
+
+def test_the_puma_table_is_shown_in_degrees_as_the_seed_does():
+    table = Table.from_parameters(robot_to_parameters(load_preset('puma560')))
+    assert [row.name for row in table.rows] == [f'joint{k}' for k in range(1, 7)]
+    assert [round(row.alpha, 9) for row in table.rows] == [90.0, 0.0, -90.0, 90.0, -90.0, 0.0]
+    assert (table.rows[0].joint_min, table.rows[0].joint_max) == pytest.approx((-160.0, 160.0))
+    assert table.rows[1].a == pytest.approx(0.4318)
+    assert table.rows[0].unit('joint_min') == '°' and table.rows[0].unit('d') == 'm'
+
+
+@settings(max_examples=60, deadline=None)
+@given(robots(max_dof=6))
+def test_a_table_round_trip_gives_the_same_robot(robot):
+    parameters = robot_to_parameters(robot)
+    again = robot_from_parameters(Table.from_parameters(parameters).to_parameters())
+    assert again.joint_names == robot.joint_names and again.joint_types == robot.joint_types
+    for field in ('theta', 'd', 'a', 'alpha', 'lower', 'upper', 'joint_offset'):
+        np.testing.assert_allclose(getattr(again, field), getattr(robot, field), rtol=1e-12,
+                                   atol=1e-12, err_msg=field)
+    np.testing.assert_allclose(again.base, robot.base, atol=1e-12)
+    np.testing.assert_allclose(again.tool, robot.tool, atol=1e-12)
+
+
+def test_rows_are_added_with_a_new_name_and_removed_down_to_one():
+    table = Table((TableRow('joint1', theta=10.0), TableRow('joint3')))
+    added = table.with_row_added()
+    assert [row.name for row in added.rows] == ['joint1', 'joint3', 'joint4']
+    assert added.rows[2].theta == 0.0 and added.rows[2].joint_type == 'revolute'
+    assert Table((TableRow('only'),)).with_row_removed().rows == (TableRow('only'),)
+    assert added.with_row_removed() == table
+    full = Table(tuple(TableRow(f'j{k}') for k in range(MAX_JOINTS)))
+    assert full.with_row_added() is full
+    changed = table.with_cell(1, 'joint_type', 'prismatic')
+    assert changed.rows[1].joint_type == 'prismatic' and changed.rows[0] == table.rows[0]
+
+
+@given(st.lists(st.floats(-3.2, 3.2), min_size=6, max_size=6))
+def test_the_readout_shows_the_seed_numbers_and_the_manipulability(q):
+    puma = load_preset('puma560')
+    pose = puma.fk(np.array(q))
+    markdown = readout_markdown(pose, 0.0123456)
+    seed = readout_text(pose).splitlines()  # 'n:  1.000 ...' one vector a line
+    for column, line in enumerate(seed):
+        values = [float(v) for v in line.split(':')[1].split()]
+        rows = [r for r in markdown.splitlines() if r.startswith(('| x', '| y', '| z'))]
+        assert [float(r.split('|')[2 + column]) for r in rows] == values
+    assert markdown.endswith('manipulability: 0.01235')
