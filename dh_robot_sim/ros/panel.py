@@ -34,6 +34,7 @@ from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
+from .compat import quiet_publisher, quiet_subscription, take_queued
 from .conversions import pose_to_matrix, spec_from_marker
 from .node import NODE_NAME as SIMULATOR
 from .qos import LATCHED
@@ -55,7 +56,8 @@ class PanelNode(Node):
     """The ROS side of the panel: subscriptions, clients, and the page it keeps current."""
 
     def __init__(self, server, **kwargs):
-        super().__init__(PANEL_NAME, **kwargs)
+        # No parameters of its own, and no QoS-event handlers: every entity costs each wake-up.
+        super().__init__(PANEL_NAME, start_parameter_services=False, **kwargs)
         self.server = server
         self._work = queue.SimpleQueue()
         self._wake = self.create_guard_condition(self._do_handed_work)
@@ -74,16 +76,27 @@ class PanelNode(Node):
         self._table_dirty = False
         self._cells = []
 
-        self.commands = self.create_publisher(JointState, 'joint_commands', 10)
-        self.targets = self.create_publisher(PoseStamped, 'target_pose', 10)
-        self.create_subscription(JointState, 'joint_states', self._on_state, 10)
-        self.create_subscription(PoseStamped, 'end_effector_pose', self._on_pose, 10)
-        self.create_subscription(Float64, 'manipulability', self._on_manipulability, 10)
-        self.create_subscription(MarkerArray, 'robot_markers', self._on_markers, LATCHED)
-        self.create_subscription(MarkerArray, 'workspace_markers', self._on_workspace, LATCHED)
-        self.create_subscription(String, 'robot_description', self._on_description, LATCHED)
-        self.create_subscription(ParameterEvent, '/parameter_events', self._on_parameter_event,
-                                 10)
+        quiet = quiet_subscription()
+        self.commands = self.create_publisher(JointState, 'joint_commands', 10,
+                                              **quiet_publisher())
+        self.targets = self.create_publisher(PoseStamped, 'target_pose', 10, **quiet_publisher())
+        # The state streams (at the command rate) are read by a node that no executor waits
+        # on: _follow takes the latest of each FOLLOW_RATE times a second, so 100 Hz of
+        # commands do not wake the panel 300 times a second.
+        self._reader = Node(f'_{PANEL_NAME}_reader', namespace=self.get_namespace(),
+                            context=self.context, use_global_arguments=False,
+                            start_parameter_services=False)
+        self._streams = [self._reader.create_subscription(message_type, topic, _unused, 1,
+                                                          **quiet)
+                         for message_type, topic in ((JointState, 'joint_states'),
+                                                     (PoseStamped, 'end_effector_pose'),
+                                                     (Float64, 'manipulability'))]
+        for message_type, topic, callback, qos in (
+                (MarkerArray, 'robot_markers', self._on_markers, LATCHED),
+                (MarkerArray, 'workspace_markers', self._on_workspace, LATCHED),
+                (String, 'robot_description', self._on_description, LATCHED),
+                (ParameterEvent, '/parameter_events', self._on_parameter_event, 10)):
+            self.create_subscription(message_type, topic, callback, qos, **quiet)
         self._triggers = {name: self.create_client(Trigger, f'{self.simulator}/{name}')
                           for name in SERVICES}
         self._get_parameters = self.create_client(GetParameters,
@@ -177,17 +190,30 @@ class PanelNode(Node):
         future.add_done_callback(lambda done: self._show_answer(_answer_text(service, done)))
 
     # ------------------------------------------------------------------ state
-    def _on_state(self, message):
-        self._state = message
+    def destroy_node(self):
+        """Destroy the reader node, then this one."""
+        self._reader.destroy_node()
+        return super().destroy_node()
 
-    def _on_pose(self, message):
-        self._pose = message
-
-    def _on_manipulability(self, message):
-        self._manipulability = message.data
+    def _take_streams(self):
+        """Take the latest joint_states, end_effector_pose and manipulability, if any came."""
+        latest = []
+        for stream in self._streams:
+            message = taken = take_queued(stream)
+            while taken is not None:
+                message, taken = taken, take_queued(stream)
+            latest.append(message)
+        state, pose, manipulability = latest
+        if state is not None:
+            self._state = state
+        if pose is not None:
+            self._pose = pose
+        if manipulability is not None:
+            self._manipulability = manipulability.data
 
     def _follow(self):
         """Move the controls, readout and gizmo to the latest state: FOLLOW_RATE at most."""
+        self._take_streams()
         state = self._state
         if state is not None and state is not self._shown_state:
             self._shown_state = state
@@ -240,8 +266,12 @@ class PanelNode(Node):
 
     _framed_room = None
 
+    scene_updated = None  # called with each robot_markers array once it is in the scene
+
     def _on_markers(self, array):
         self._apply(self.robot, array, frame=True)
+        if self.scene_updated is not None:
+            self.scene_updated(array)
         room = self.robot.specs.get(('room', 0))
         if room is not None and room.points is not None:
             key = room.points.tobytes()
@@ -452,6 +482,10 @@ class PanelNode(Node):
             if result is not None and result.success:
                 self._table_dirty = False
         future.add_done_callback(answered)
+
+
+def _unused(message):
+    """Stand in for the callback of a subscription that no executor waits on."""
 
 
 def _answer_text(service, done):
