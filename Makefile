@@ -36,8 +36,9 @@ install/.built-$(ROS_DISTRO): $(STAMP) $(SOURCES)
 
 build: install/.built-$(ROS_DISTRO)
 
+# -rs lists each skipped test with its reason (the browser tests without /usr/bin/chromium).
 test: build
-	$(ENV) && python -P -m pytest test/ -p no:cacheprovider $(PYTEST_ARGS)
+	$(ENV) && python -P -m pytest test/ -p no:cacheprovider -rs $(PYTEST_ARGS)
 
 # The simulator and its browser panel (dh_sim_run); one Ctrl-C ends both, exit code 0.
 run: build
@@ -45,7 +46,7 @@ run: build
 		--port $(PORT)
 
 # Figures (printed, never asserted): see the README's Performance table.
-BENCHMARKS := fk ik latency throughput markers
+BENCHMARKS := fk ik latency throughput markers stall panel
 # Checks that pass or fail: the long versions here, the short ones in CI (make checks).
 CHECKS := soak many restart
 
@@ -67,6 +68,7 @@ pictures: build
 		--seed 560 --output doc/images/puma560_workspace.png
 	$(ENV) && $(SNAPSHOT) --preset ur5e --deg 0 -90 90 -90 -90 0 --output doc/images/ur5e.png
 	$(ENV) && $(SNAPSHOT) --preset panda --output doc/images/panda.png
+	$(ENV) && python doc/panel_picture.py doc/images/panel.png
 
 # Generated files: config/<preset>.yaml (from config/robots/) and the README's parameter
 # table (from dh_robot_sim/parameters.py); tests fail while they differ from their sources.

@@ -6,7 +6,7 @@ parameters and topics are in radians and meters (REP 103). The joints and their 
 come from robot_description; the table from the node's parameters. Never imports rclpy.
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 import math
 import xml.etree.ElementTree as ElementTree
 
@@ -87,6 +87,9 @@ class TableRow:
     joint_min: float = -180.0
     joint_max: float = 180.0
     joint_offset: float = 0.0
+    # the node's values (rad / m) the row was shown from, in COLUMNS order: an unedited cell
+    # is given back exactly, not through degrees and back
+    exact: tuple = field(default=(), compare=False, repr=False)
 
     def unit(self, column):
         """Return the unit the panel shows ``column`` of this row in: '°' or 'm'."""
@@ -100,6 +103,13 @@ class TableRow:
 _ANGLE_IN_POSE = {'base_rpy', 'tool_rpy'}
 
 
+def _taken(shown, exact, angle):
+    """Return the node's value (rad / m) of a shown number: ``exact`` if it shows as that."""
+    if exact is not None and (math.degrees(exact) if angle else exact) == shown:
+        return exact
+    return math.radians(shown) if angle else float(shown)
+
+
 @dataclass(frozen=True, slots=True)
 class Table:
     """The whole editable table: rows, the convention, and base and tool (rpy in degrees)."""
@@ -110,6 +120,7 @@ class Table:
     base_rpy: tuple = (0.0, 0.0, 0.0)
     tool_xyz: tuple = (0.0, 0.0, 0.0)
     tool_rpy: tuple = (0.0, 0.0, 0.0)
+    exact_pose: tuple = field(default=(), compare=False, repr=False)  # POSE_PARAMETERS, SI
 
     @classmethod
     def from_parameters(cls, parameters):
@@ -130,30 +141,34 @@ class Table:
             for column in COLUMNS:
                 if column in ('theta', 'alpha') or (revolute and column.startswith('joint_')):
                     values[column] = math.degrees(values[column])
+            exact = tuple(float(columns[c][k]) if k < len(columns[c]) else 0.0
+                          for c in COLUMNS)
             rows.append(TableRow(names[k] if k < len(names) else f'joint{k + 1}', types[k],
-                                 **values))
-        pose = {name: tuple(math.degrees(v) if name in _ANGLE_IN_POSE else float(v)
-                            for v in parameters.get(name) or (0.0, 0.0, 0.0))
-                for name in POSE_PARAMETERS}
-        return cls(tuple(rows), parameters.get('convention') or 'standard', **pose)
+                                 **values, exact=exact))
+        exact_pose = tuple(tuple(float(v) for v in parameters.get(name) or (0.0, 0.0, 0.0))
+                           for name in POSE_PARAMETERS)
+        pose = {name: tuple(math.degrees(v) if name in _ANGLE_IN_POSE else v for v in values)
+                for name, values in zip(POSE_PARAMETERS, exact_pose)}
+        return cls(tuple(rows), parameters.get('convention') or 'standard', **pose,
+                   exact_pose=exact_pose)
 
     def to_parameters(self):
         """Return the node's robot parameters (rad / m) of this table, one list per column."""
         parameters = {'joint_names': [row.name for row in self.rows],
                       'joint_types': [row.joint_type for row in self.rows]}
-        for column in COLUMNS:
+        for index, column in enumerate(COLUMNS):
             values = []
             for row in self.rows:
-                value = float(getattr(row, column))
                 angle = column in ('theta', 'alpha') or (
                     row.joint_type == REVOLUTE and column.startswith('joint_'))
-                values.append(math.radians(value) if angle else value)
+                exact = row.exact[index] if row.exact else None
+                values.append(_taken(float(getattr(row, column)), exact, angle))
             parameters[column] = values
         parameters['convention'] = self.convention
-        for name in POSE_PARAMETERS:
-            values = [float(v) for v in getattr(self, name)]
-            parameters[name] = [math.radians(v) for v in values] if name in _ANGLE_IN_POSE \
-                else values
+        for index, name in enumerate(POSE_PARAMETERS):
+            exact = self.exact_pose[index] if self.exact_pose else (None, None, None)
+            parameters[name] = [_taken(float(v), e, name in _ANGLE_IN_POSE)
+                                for v, e in zip(getattr(self, name), exact)]
         return parameters
 
     def with_row_added(self):

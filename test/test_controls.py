@@ -53,16 +53,18 @@ def test_the_puma_table_is_shown_in_degrees_as_the_seed_does():
 
 
 @settings(max_examples=60, deadline=None)
-@given(robots(max_dof=6))
-def test_a_table_round_trip_gives_the_same_robot(robot):
+@given(robots(max_dof=6), st.data())
+def test_an_unedited_table_gives_back_the_same_robot_and_an_edit_only_its_cell(robot, data):
     parameters = robot_to_parameters(robot)
-    again = robot_from_parameters(Table.from_parameters(parameters).to_parameters())
-    assert again.joint_names == robot.joint_names and again.joint_types == robot.joint_types
-    for field in ('theta', 'd', 'a', 'alpha', 'lower', 'upper', 'joint_offset'):
-        np.testing.assert_allclose(getattr(again, field), getattr(robot, field), rtol=1e-12,
-                                   atol=1e-12, err_msg=field)
-    np.testing.assert_allclose(again.base, robot.base, atol=1e-12)
-    np.testing.assert_allclose(again.tool, robot.tool, atol=1e-12)
+    table = Table.from_parameters(parameters)
+    # not through degrees and back: limits equal to the home stay exactly equal
+    assert robot_from_parameters(table.to_parameters()) == robot_from_parameters(parameters)
+    row = data.draw(st.integers(0, robot.dof - 1))
+    shown = data.draw(st.floats(-170.0, 170.0))
+    edited = table.with_cell(row, 'alpha', shown).to_parameters()
+    assert edited['alpha'][row] == math.radians(shown)
+    assert [v for k, v in enumerate(edited['alpha']) if k != row] == [
+        v for k, v in enumerate(parameters['alpha']) if k != row]
 
 
 def test_rows_are_added_with_a_new_name_and_removed_down_to_one():
