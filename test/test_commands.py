@@ -169,6 +169,26 @@ def test_the_clamp_report_names_joint_amount_unit_and_side():
         f'joint3 by {stanford.lower[2] - 0.1:.6g} m below the lower limit')
 
 
+def test_a_small_excess_is_reported_on_its_side():
+    puma = load_preset('puma560')
+    above = interpret_command(puma, puma.home, ['joint1'], [float(puma.upper[0]) + 0.5])
+    below = interpret_command(puma, puma.home, ['joint1'], [float(puma.lower[0]) - 0.5])
+    assert above.clamp_report(puma) == 'joint1 by 0.5 rad above the upper limit'
+    assert below.clamp_report(puma) == 'joint1 by 0.5 rad below the lower limit'
+
+
+@pytest.mark.parametrize('names, positions, reason', [
+    (['joint1', 'joint2', 'joint1'], [0.0, 0.0, 0.0], 'joint named more than once: joint1'),
+    (['joint1', 'joint2'], [0.1, math.nan], "'joint2' is nan: commands must be finite"),
+    ([], [0.1, math.inf], 'position 1 is inf: commands must be finite'),
+])
+def test_a_refusal_names_exactly_the_joint_at_fault(names, positions, reason):
+    puma = load_preset('puma560')
+    with pytest.raises(CommandRefused) as refusal:
+        interpret_command(puma, puma.home, names, positions)
+    assert str(refusal.value) == reason
+
+
 def test_repeated_names_are_found_in_linear_time():
     # 100 000 names with one repeat: the old check (names.count per name) took minutes
     script = ('from dh_robot_sim import load_preset\n'

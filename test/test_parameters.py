@@ -101,20 +101,23 @@ def test_bad_parameter_sets(params, words):
 
 
 @pytest.mark.parametrize('name, good, bad, words', [
-    ('publish_rate', [0.1, 1000.0], [1e-12, 0.09, 1001.0, 1e300], 'from 0.1 to 1000'),
+    ('publish_rate', [0.1, 1000.0, 10],
+     [1e-12, 0.09, 1001.0, 1e300, math.nan, math.inf, '10', True, None], 'from 0.1 to 1000'),
     ('marker_rate', [0.1, 100.0], [1e-12, 100.5], 'from 0.1 to 100'),
     ('sim_rate', [1.0, 1000.0], [0.5, 1e9], 'from 1 to 1000'),
-    ('workspace_samples', [1, 200000], [200001, 10 ** 12], 'at most 200,000'),
+    ('workspace_samples', [1, 200000], [200001, 10 ** 12, 0, 2.5, True, '7', None],
+     'at most 200,000'),
     ('max_joint_velocity', [1e-6, 1e6, [0.0, 2.0]], [5e-324, 1e-9, 2e6, [1.0] * 1001],
      'max_joint_velocity'),
     ('theta', [[0.0] * 100, [1e-300]], [[0.0] * 101], 'more than 100'),
     ('d', [[0.0, 2.3e-308]], [[5e-324], [0.0, -1e-310]], 'subnormal'),
-    ('joint_names', [['a' * 64]], [['a' * 65], ['j'] * 101], 'list of strings'),
+    ('joint_names', [['a' * 64], [f'j{k}' for k in range(100)]], [['a' * 65], ['j'] * 101],
+     'list of strings'),
     ('frame_id', ['world', 'arm1/world', 'base_link'],
      ['', '1st', 'a b', 'a<b', '/world', 'world/', 'x' * 2 ** 21], 'frame'),
     ('robot_name', ['', 'puma', 'my-arm.v2', '2arms'],
      ['../etc', '/tmp/x', 'a/b', '.hidden', 'a\nb', 'x' * 65], 'robot_name'),
-    ('save_path', ['', '~/robots/arm.yaml'], ['x' * 4097], 'at most 4096'),
+    ('save_path', ['', '~/robots/arm.yaml', 'x' * 4096], ['x' * 4097], 'at most 4096'),
     ('preset', ['puma560'], ['p' * 4097], 'at most 4096'),
 ])
 def test_every_parameter_is_bounded(name, good, bad, words):

@@ -1,6 +1,7 @@
 """Presets, params files and the parameter round trip."""
 
 import os
+import re
 
 from dh_robot_sim import load_preset, PRESETS, Robot
 from dh_robot_sim.kinematics import xyz_rpy_to_transform
@@ -137,6 +138,9 @@ def test_save_writes_new_files_and_its_own_saves_keeping_a_backup(tmp_path):
     assert save_parameters_file(puma, path, save_header('arm', puma)) == str(path)
     first = path.read_text()
     assert is_saved_robot(first) and load_preset(str(path)) == puma
+    assert re.match(r'# arm: Robot\(6 joints RRRRRR, standard D-H\), saved by dh_sim_node '
+                    r'~/save at \d{4}-\d\d-\d\dT\d\d:\d\d:\d\d[+-]\d\d:\d\d\.\n'
+                    r'# Load it with --params-file or -p preset:=<this file>\.\n/\*\*:\n', first)
     save_parameters_file(scara, path, save_header('arm', scara))
     assert load_preset(str(path)) == scara
     assert (tmp_path / 'new' / 'arm.yaml.bak').read_text() == first  # nothing is lost
@@ -146,6 +150,8 @@ def test_save_writes_new_files_and_its_own_saves_keeping_a_backup(tmp_path):
 
 
 @pytest.mark.parametrize('content', ['my notes\n', '', '# puma560: saved by hand\n',
+                                     '# notes\n# x: Robot(1 joints R, standard D-H), saved by '
+                                     'dh_sim_node ~/save at 2026-12-14.\n',
                                      'x' * (2 << 20), b'\xff\xfe'])
 def test_save_refuses_a_file_it_did_not_write_naming_it(tmp_path, content):
     notes = tmp_path / 'notes.txt'

@@ -445,3 +445,11 @@ def test_a_subnormal_number_is_refused_naming_the_field_it_cannot_be_saved():
     robot = Robot(['revolute'], [0.0], [0.0], [1.0], [0.0], [-1.0], [1.0],
                   tool=xyz_rpy_to_transform([0.0, 0.0, 0.1], [1e-200, 1e-200, 0.0]))
     assert robot.dof == 1
+
+
+def test_the_one_line_summary_gives_the_joint_count_kinds_and_convention():
+    assert repr(load_preset('stanford')) == 'Robot(6 joints RRPRRR, standard D-H)'
+    assert repr(load_preset('example2')) == 'Robot(4 joints RPPR, standard D-H)'
+    modified = Robot(['revolute'], [0.0], [0.0], [1.0], [0.0], [-1.0], [1.0],
+                     convention='modified')
+    assert repr(modified) == 'Robot(1 joints R, modified D-H)'
