@@ -211,3 +211,47 @@ def test_the_readout_is_the_seeds_panel_line_by_line():
     assert readout_text(transform).splitlines() == [
         'n:  0.000  1.000  0.000', 'o: -1.000  0.000  0.000', 'a:  0.000  0.000  1.000',
         'P:  0.123 -2.000  0.500']
+
+
+def test_the_cone_is_the_whole_surface_of_its_size():
+    radius, height, segments = 0.1, 0.2, 64
+    triangles = cone_triangles(radius, height, segments).reshape(-1, 3, 3)
+    assert len(triangles) == 2 * segments
+    areas = 0.5 * np.linalg.norm(np.cross(triangles[:, 1] - triangles[:, 0],
+                                          triangles[:, 2] - triangles[:, 0]), axis=1)
+    lateral = np.pi * radius * np.hypot(radius, height)
+    # a 64-gon falls short of the circle by (1 - sin(2 pi / 64) / (2 pi / 64)): 0.16%
+    assert np.sum(areas) == pytest.approx(lateral + np.pi * radius ** 2, rel=0.003)
+    rim = triangles.reshape(-1, 3)
+    rim = rim[np.isclose(rim[:, 2], -height)]
+    sectors = np.floor(np.mod(np.arctan2(rim[:, 1], rim[:, 0]), 2 * np.pi)
+                       / (2 * np.pi / segments) + 1e-9).astype(int) % segments
+    assert set(sectors) == set(range(segments))  # the rim goes all the way round
+
+
+def test_the_last_link_reaches_the_tool_and_frames_are_off_by_default():
+    puma = load_preset('puma560')
+    tooled = Robot(puma.joint_types, puma.theta, puma.d, puma.a, puma.alpha, puma.lower,
+                   puma.upper, tool=xyz_rpy_to_transform([0.0, 0.0, 0.2], [0.0, 0.0, 0.0]))
+    q = np.radians([10.0, 20.0, -30.0, 40.0, 50.0, 60.0])
+    specs = by_key(RobotScene(tooled).markers(q))
+    links = specs[('links', 0)].points
+    np.testing.assert_allclose(links[-2], tooled.frames(q)[-1][:3, 3], atol=1e-12)
+    np.testing.assert_allclose(links[-1], tooled.fk(q)[:3, 3], atol=1e-12)
+    assert not any(ns == 'frames' for ns, _ in specs)
+
+
+def test_the_room_lines_lie_on_the_ground_and_the_two_back_walls():
+    scene = RobotScene(load_preset('puma560'))
+    lines = scene.room_lines
+    (x0, _, z0), (x1, y1, z1) = scene.room_min, scene.room_max
+    on_a_face = (np.isclose(lines[:, 2], z0) | np.isclose(lines[:, 0], x0)
+                 | np.isclose(lines[:, 1], y1))
+    inside = np.all((lines >= scene.room_min - 1e-12) & (lines <= scene.room_max + 1e-12), axis=1)
+    assert on_a_face.all() and inside.all()
+    ground = lines[np.isclose(lines[:, 2], z0)]
+    # 11 lines each way, evenly spaced from one side of the box to the other
+    np.testing.assert_allclose(np.unique(np.round(ground[:, 0], 12)),
+                               np.round(np.linspace(x0, x1, 11), 12))
+    np.testing.assert_allclose(np.unique(np.round(lines[np.isclose(lines[:, 0], x0)][:, 2], 12)),
+                               np.round(np.linspace(z0, z1, 11), 12))
