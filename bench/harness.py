@@ -148,6 +148,33 @@ def spin_node(name, setup):
         rclpy.try_shutdown()
 
 
+def stream_commands(rate, message_at):
+    """Publish ``message_at(k)`` on joint_commands at ``rate`` Hz, k = 1, 2, ..., until SIGTERM."""
+    def setup(node):
+        from sensor_msgs.msg import JointState
+        publisher = node.create_publisher(JointState, 'joint_commands', 10)
+        count = [0]
+
+        def send():
+            count[0] += 1
+            publisher.publish(message_at(count[0]))
+        node.create_timer(1.0 / rate, send)
+    spin_node('bench_commander', setup)
+
+
+def command_stream(script):
+    """Start ``script --commander``: a bench script's command stream in a process of its own."""
+    return Process([sys.executable, os.path.abspath(script), '--commander'])
+
+
+def free_port():
+    """Return a TCP port on 127.0.0.1 that nothing listens on now."""
+    import socket
+    with socket.socket() as probe:
+        probe.bind(('127.0.0.1', 0))
+        return probe.getsockname()[1]
+
+
 def percentiles(values):
     """Return (median, p90, p99, max) of ``values``."""
     ordered = sorted(values)

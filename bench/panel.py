@@ -34,24 +34,16 @@ WINDOW = 10.0  # s of each measurement
 
 
 def commander():
-    """Publish a sweep of joint1 at RATE until SIGTERM: the command stream."""
-    def setup(node):
-        publisher = node.create_publisher(JointState, 'joint_commands', 10)
-        count = [0]
-
-        def send():
-            count[0] += 1
-            publisher.publish(JointState(name=['joint1', 'joint2'], position=[
-                np.sin(0.01 * count[0]), 0.5 * np.cos(0.013 * count[0])]))
-        node.create_timer(1.0 / RATE, send)
-    harness.spin_node('bench_commander', setup)
+    """Sweep joint1 and joint2 at RATE until SIGTERM: the command stream."""
+    harness.stream_commands(RATE, lambda k: JointState(
+        name=['joint1', 'joint2'], position=[np.sin(0.01 * k), 0.5 * np.cos(0.013 * k)]))
 
 
-def measure_lag(free_port):
+def measure_lag(port):
     """Return the lags (s) of the scene updates of an in-process panel under 100 Hz commands."""
     import viser
     from dh_robot_sim.ros.panel import PanelNode
-    server = viser.ViserServer(host='127.0.0.1', port=free_port, verbose=False)
+    server = viser.ViserServer(host='127.0.0.1', port=port, verbose=False)
     driver = harness.Driver('bench_lag')
     stamps, lags = [], []
     driver.node.create_subscription(JointState, 'joint_states', lambda m: stamps.append(
@@ -110,14 +102,6 @@ def start_panel(port, with_page=True):
     return panel, open_page(f'http://127.0.0.1:{port}') if with_page else None
 
 
-def free_port():
-    """Return a free TCP port on 127.0.0.1."""
-    import socket
-    with socket.socket() as probe:
-        probe.bind(('127.0.0.1', 0))
-        return probe.getsockname()[1]
-
-
 def main():
     """Print the lag, the panel's CPU and the latency ratio."""
     if sys.argv[1:] == ['--commander']:
@@ -125,11 +109,11 @@ def main():
     rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 6
     puma = load_preset('puma560')
     simulator = harness.Process.simulator('-p', 'preset:=puma560')
-    stream = harness.Process([sys.executable, os.path.abspath(__file__), '--commander'])
+    stream = harness.command_stream(__file__)
     try:
         time.sleep(3.0)
-        lags = measure_lag(free_port())
-        panel, page = start_panel(free_port())
+        lags = measure_lag(harness.free_port())
+        panel, page = start_panel(harness.free_port())
         before = panel.cpu_seconds()
         time.sleep(WINDOW)
         cpu = (panel.cpu_seconds() - before) / WINDOW
@@ -147,7 +131,7 @@ def main():
         run_round(driver, target, rng.uniform(PUMA_LOWER, PUMA_UPPER, (50, 6)))
         for k in range(rounds):
             for name in (conditions if k % 2 == 0 else conditions[::-1]):
-                opened = start_panel(free_port(), name == conditions[2]) \
+                opened = start_panel(harness.free_port(), name == conditions[2]) \
                     if name != conditions[0] else None
                 target.latencies = []
                 run_round(driver, target, rng.uniform(PUMA_LOWER, PUMA_UPPER, (100, 6)))

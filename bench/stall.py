@@ -53,17 +53,9 @@ def largest_arm():
 
 
 def commander():
-    """Publish joint1 back and forth at COMMAND_RATE until SIGTERM: the command stream."""
-    def setup(node):
-        publisher = node.create_publisher(JointState, 'joint_commands', 10)
-        count = [0]
-
-        def send():
-            count[0] += 1
-            publisher.publish(JointState(name=['joint1'],
-                                         position=[0.1 if count[0] % 2 else 0.2]))
-        node.create_timer(1.0 / COMMAND_RATE, send)
-    harness.spin_node('bench_commander', setup)
+    """Send joint1 back and forth at COMMAND_RATE until SIGTERM: the command stream."""
+    harness.stream_commands(COMMAND_RATE, lambda k: JointState(
+        name=['joint1'], position=[0.1 if k % 2 else 0.2]))
 
 
 class Watcher(harness.Driver):
@@ -185,7 +177,7 @@ def main():
     arm = largest_arm()
     simulator = harness.Process.simulator('-p', 'preset:=puma560',
                                           '-p', f'workspace_samples:={MAX_WORKSPACE_SAMPLES}')
-    stream = harness.Process([sys.executable, os.path.abspath(__file__), '--commander'])
+    stream = harness.command_stream(__file__)
     watcher = Watcher()
     results, failed = [], []
     try:

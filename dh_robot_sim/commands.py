@@ -5,13 +5,13 @@ Pure Python and numpy: the node hands in the message's names and positions and g
 back the new configuration, or a refusal with its reason.
 """
 
-from collections import Counter
 from dataclasses import dataclass
 import math
 
 import numpy as np
 
 from .kinematics import quaternion_to_matrix
+from .robot import repeated_names
 
 # m: a robot has at most MAX_JOINTS links, each shorter than MAGNITUDE_LIMIT
 MAX_TARGET_COORDINATE = 1e9
@@ -73,8 +73,8 @@ def interpret_command(robot, current, names, positions):
     else:
         if len(names) != count:
             raise CommandRefused(f'{len(names)} names but {count} positions')
-        if len(set(names)) != len(names):  # linear: a peer may send 100 000 names
-            repeated = sorted(n for n, count in Counter(names).items() if count > 1)
+        repeated = repeated_names(names)  # linear: a peer may send 100 000 names
+        if repeated:
             raise CommandRefused(f"joint named more than once: {', '.join(repeated)}")
         index_of = robot.joint_index
         known = 0

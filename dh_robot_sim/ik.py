@@ -140,7 +140,7 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
     # smaller of the two systems.
     wide = robot.dof > rows
     identity = np.eye(rows if wide else robot.dof)
-    deadline = None if time_budget is None else time.monotonic() + time_budget
+    deadline = math.inf if time_budget is None else time.monotonic() + time_budget
 
     def residual(transform):
         error = np.empty(rows)
@@ -172,7 +172,7 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
             costs.append(cost)
             if len(costs) > _STALL_WINDOW and cost > _STALL_RATIO * costs[-1 - _STALL_WINDOW]:
                 break  # a local minimum, most often against a limit: start elsewhere
-            if deadline is not None and time.monotonic() > deadline:
+            if time.monotonic() > deadline:
                 break
             iterations += 1
             j = jacobian[:rows]
@@ -194,7 +194,7 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
                     break
         if best is None or cost < best[1]:
             best = (q, cost, transform)
-        if converged(error) or (deadline is not None and time.monotonic() > deadline):
+        if converged(error) or time.monotonic() > deadline:
             break
     q, _, transform = best
     position_error = float(np.linalg.norm(target_position - transform[:3, 3]))

@@ -8,10 +8,11 @@ Units: rad and rad/s for revolute joints, m and m/s for prismatic ones; time in 
 Never imports rclpy.
 """
 
-from collections import Counter
 import math
 
 import numpy as np
+
+from .robot import repeated_names
 
 
 MIN_SPEED = 1e-6  # rad/s or m/s: a slower limit would never arrive
@@ -79,8 +80,8 @@ class Trajectory:
         unknown = [n for n in names if n not in robot.joint_index]
         if unknown:
             raise TrajectoryRefused(f"unknown joint(s) {', '.join(unknown)}")
-        if len(set(names)) != len(names):  # linear: a peer may send 100 000 names
-            repeated = sorted(n for n, count in Counter(names).items() if count > 1)
+        repeated = repeated_names(names)  # linear: a peer may send 100 000 names
+        if repeated:
             raise TrajectoryRefused(f"joint(s) named twice: {', '.join(repeated)}")
         if not len(times):
             raise TrajectoryRefused('no points')

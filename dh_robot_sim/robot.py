@@ -9,6 +9,7 @@ d - offset); with zero offsets the table's values are home, as in the seed. Neve
 rclpy.
 """
 
+from collections import Counter
 import math
 from math import cos, sin
 import re
@@ -29,6 +30,13 @@ SMALLEST_NORMAL = 2.2250738585072014e-308  # rcl's params-file parser reads no s
 JOINT_NAME = re.compile(r'[A-Za-z_][A-Za-z0-9_]{0,63}')
 # the names the URDF generator gives its own joints (urdf.py)
 GENERATED_JOINT = re.compile(r'base_joint|tool_joint|link[0-9]+_fixed')
+
+
+def repeated_names(names):
+    """Return the names that occur more than once in ``names``, sorted; in linear time."""
+    if len(set(names)) == len(names):
+        return []
+    return sorted(name for name, count in Counter(names).items() if count > 1)
 
 
 def _joint_label(index, names):
@@ -554,4 +562,5 @@ def _twist_and_offset(x, y, z, p, t1, t2, a, ca, sa):
         p += t1
 
 
-__all__ = ['JOINT_TYPES', 'MODIFIED', 'PRISMATIC', 'REVOLUTE', 'Robot', 'STANDARD']
+__all__ = ['JOINT_TYPES', 'MODIFIED', 'PRISMATIC', 'repeated_names', 'REVOLUTE', 'Robot',
+           'STANDARD']

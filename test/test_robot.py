@@ -6,6 +6,7 @@ import re
 
 from dh_robot_sim import load_preset, PRESETS, Robot
 from dh_robot_sim.kinematics import dh_transform, rot_z, translation, xyz_rpy_to_transform
+from dh_robot_sim.robot import repeated_names
 from hypothesis import given, settings, strategies as st
 from hypothesis.extra import numpy as hnp
 import numpy as np
@@ -453,3 +454,8 @@ def test_the_one_line_summary_gives_the_joint_count_kinds_and_convention():
     modified = Robot(['revolute'], [0.0], [0.0], [1.0], [0.0], [-1.0], [1.0],
                      convention='modified')
     assert repr(modified) == 'Robot(1 joints R, modified D-H)'
+
+
+@given(st.lists(st.sampled_from(['joint1', 'joint2', 'j3', 'x', '']), max_size=12))
+def test_repeated_names_are_those_named_more_than_once(names):
+    assert repeated_names(names) == sorted({n for n in names if names.count(n) > 1})

@@ -15,7 +15,6 @@ from geometry_msgs.msg import PoseStamped
 import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -28,6 +27,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .compat import quiet_publisher, quiet_subscription, take_queued
 from .conversions import stamp_seconds, trajectory_arrays
+from .lifecycle import init_or_report, LOG_LENGTH, shortened, spin_until_shutdown
 from .marker_publisher import MarkerPublisher
 from .qos import COMMAND_QUEUE_DEPTH, DEFAULT_DEPTH, LATCHED
 from .state_publisher import StatePublisher
@@ -44,12 +44,6 @@ from ..urdf import robot_to_urdf, root_link_problem
 NODE_NAME = 'dh_sim_node'
 WARN_PERIOD = 1.0
 IK_TIME_BUDGET = 0.04  # s of search for a target_pose, so that commands keep flowing
-LOG_LENGTH = 300  # characters of a warning: a peer's long list or string is cut
-
-
-def shortened(text, limit=LOG_LENGTH):
-    """Return ``text`` cut to ``limit`` characters, saying how much was left out."""
-    return text if len(text) <= limit else f'{text[:limit]}... ({len(text) - limit:,} more)'
 
 
 class StartupError(Exception):
@@ -392,25 +386,17 @@ def _answer(response, success, message):
 
 def main(args=None):
     """Run dh_sim_node until Ctrl-C or SIGTERM; return 0, or 1 for a bad start-up robot."""
-    try:
-        rclpy.init(args=args)
-    except Exception as error:  # noqa: B902 - rcl's parse errors come as its own RCLError
-        detail = str(error).splitlines()[0] if str(error) else type(error).__name__
-        print(f'[ERROR] [{NODE_NAME}]: bad command-line arguments: {shortened(detail)}',
-              file=sys.stderr)
+    if not init_or_report(NODE_NAME, args):
         return 1
     node = None
     try:
         node = DhSimNode()
-        rclpy.spin(node)
+        spin_until_shutdown(node)
     except StartupError as error:
         get_logger(NODE_NAME).error(str(error))
         return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except KeyboardInterrupt:  # Ctrl-C while the node was still being built
         pass
-    except Exception:  # noqa: B902 - rcl's own error, when a signal ends the context mid-wait
-        if rclpy.ok():
-            raise
     finally:
         if node is not None:
             node.destroy_node()

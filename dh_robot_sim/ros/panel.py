@@ -24,7 +24,6 @@ import numpy as np
 from rcl_interfaces.msg import Parameter as ParameterMessage, ParameterEvent, ParameterType
 from rcl_interfaces.srv import GetParameters, SetParameters, SetParametersAtomically
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -36,6 +35,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from .compat import quiet_publisher, quiet_subscription, take_queued
 from .conversions import pose_to_matrix, spec_from_marker
+from .lifecycle import init_or_report, shortened, spin_until_shutdown
 from .node import NODE_NAME as SIMULATOR
 from .qos import LATCHED
 from ..controls import joint_controls, readout_markdown, Table
@@ -72,6 +72,12 @@ class PanelNode(Node):
         self._pose = None
         self._manipulability = None
         self._pending_target = None
+        self._tool_orientation = None  # of the latest end_effector_pose
+        self._drag_orientation = None  # held while the person drags the gizmo
+        self._dragged_at = -math.inf  # monotonic s of the last drag update
+        self._marker_frame = None  # frame_id of the robot's markers
+        self._framed_room = None  # the room the camera was last framed on
+        self.scene_updated = None  # called with each robot_markers array once it is drawn
         self._table = None
         self._table_dirty = False
         self._cells = []
@@ -236,10 +242,6 @@ class PanelNode(Node):
             self.targets.publish(self._pending_target)
             self._pending_target = None
 
-    _tool_orientation = None
-    _drag_orientation = None
-    _dragged_at = -math.inf
-
     def _on_gizmo(self, event):
         """Ask the IK for the tool position the person dragged the gizmo to (the latest wins)."""
         if event.client is None:
@@ -262,12 +264,6 @@ class PanelNode(Node):
         return self._marker_frame or 'world'
 
     # ------------------------------------------------------------------ markers
-    _marker_frame = None
-
-    _framed_room = None
-
-    scene_updated = None  # called with each robot_markers array once it is in the scene
-
     def _on_markers(self, array):
         self._apply(self.robot, array, frame=True)
         if self.scene_updated is not None:
@@ -316,7 +312,7 @@ class PanelNode(Node):
         try:
             controls = joint_controls(message.data)
         except ValueError as error:
-            self.get_logger().warning(str(error)[:300], throttle_duration_sec=1.0)
+            self.get_logger().warning(shortened(str(error)), throttle_duration_sec=1.0)
             return
         self._description = message.data
         for slider in self._sliders:
@@ -518,12 +514,7 @@ def main(args=None):
     """Serve the panel until Ctrl-C or SIGTERM; return 0, or 1 when it cannot start."""
     argv = sys.argv if args is None else args
     options = parse_arguments(argv)
-    try:
-        rclpy.init(args=argv)
-    except Exception as error:  # noqa: B902 - rcl's parse errors come as its own RCLError
-        print(f'[ERROR] [{PANEL_NAME}]: bad command-line arguments: '
-              f'{str(error).splitlines()[0] if str(error) else type(error).__name__}',
-              file=sys.stderr)
+    if not init_or_report(PANEL_NAME, argv):
         return 1
     logger = get_logger(PANEL_NAME)
     try:
@@ -545,12 +536,9 @@ def main(args=None):
         host = options.host if ':' not in options.host else f'[{options.host}]'
         print(f'{PANEL_NAME}: open http://{host}:{server.get_port()} for {node.simulator}',
               flush=True)
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
+        spin_until_shutdown(node)
+    except KeyboardInterrupt:  # Ctrl-C while the page was still being built
         pass
-    except Exception:  # noqa: B902 - rcl's own error, when a signal ends the context mid-wait
-        if rclpy.ok():
-            raise
     finally:
         if node is not None:
             node.destroy_node()

@@ -1,0 +1,45 @@
+"""
+How a dh_robot_sim program starts, logs and ends: bounded lines, and no traceback at Ctrl-C.
+
+rcl refuses bad command-line arguments with an error of its own, and a signal that ends
+the context while the executor builds its wait set raises one too; both are an ending,
+not a crash.
+"""
+
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+
+LOG_LENGTH = 300  # characters of a logged line: a peer's long list or string is cut
+
+
+def shortened(text, limit=LOG_LENGTH):
+    """Return ``text`` cut to ``limit`` characters, saying how much was left out."""
+    return text if len(text) <= limit else f'{text[:limit]}... ({len(text) - limit:,} more)'
+
+
+def init_or_report(program, args):
+    """Start rclpy with ``args``; return False, after one error line, if rcl refuses them."""
+    try:
+        rclpy.init(args=args)
+    except Exception as error:  # noqa: B902 - rcl's parse errors come as its own RCLError
+        detail = str(error).splitlines()[0] if str(error) else type(error).__name__
+        print(f'[ERROR] [{program}]: bad command-line arguments: {shortened(detail)}',
+              file=sys.stderr)
+        return False
+    return True
+
+
+def spin_until_shutdown(node):
+    """Spin ``node`` until Ctrl-C, SIGTERM or another end of the context; return quietly."""
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception:  # noqa: B902 - rcl's own error, when a signal ends the context mid-wait
+        if rclpy.ok():
+            raise
+
+
+__all__ = ['init_or_report', 'LOG_LENGTH', 'shortened', 'spin_until_shutdown']
