@@ -42,22 +42,17 @@ class WorkspaceServer:
         self._rng = np.random.default_rng()
         self._stop = threading.Event()
         self.lock = threading.Lock()  # held while the cloud or its deletion is published
-        self.generation = 0  # bumped (under the lock) whenever another robot is installed
-        self.shown = False
+        self._generation = 0  # bumped (under the lock) whenever another robot is installed
+        self._shown = False
         self._helper = Node(f'_{node.get_name()}_workspace', namespace=node.get_namespace(),
                             context=node.context, use_global_arguments=False,
                             start_parameter_services=False)
-        self._service = self._helper.create_service(
+        self._helper.create_service(
             Trigger, f'{node.get_fully_qualified_name()}/workspace', self._on_workspace)
         self._executor = SingleThreadedExecutor(context=node.context)
         self._executor.add_node(self._helper)
         self._thread = threading.Thread(target=self._spin, name='workspace', daemon=True)
         self._thread.start()
-
-    @property
-    def service_name(self):
-        """Return the fully qualified name of the service."""
-        return self._service.srv_name
 
     def _spin(self):
         try:
@@ -70,15 +65,15 @@ class WorkspaceServer:
 
     def clear(self, frame_id):
         """Delete a published cloud: the robot changed. Call with ``lock`` held."""
-        self.generation += 1
-        if self.shown:
+        self._generation += 1
+        if self._shown:
             self._publisher.publish(MarkerArray(markers=[delete_all_marker(frame_id)]))
-            self.shown = False
+            self._shown = False
 
     def _on_workspace(self, request, response):
         """Sample the reachable positions and publish them; answer with the box."""
         with self.lock:
-            generation = self.generation
+            generation = self._generation
         robot, samples, frame_id, size = self._snapshot()
         workspace = sample_workspace(robot, samples, self._rng, self._stop.is_set)
         if workspace is None:
@@ -108,10 +103,10 @@ class WorkspaceServer:
         if self._stop.is_set():
             raise WorkspaceStopped()
         with self.lock:
-            if generation != self.generation:
+            if generation != self._generation:
                 return False
             self._publisher.publish(MarkerArray(markers=[delete_all_marker(frame_id), marker]))
-            self.shown = True
+            self._shown = True
         return True
 
     def destroy(self):
