@@ -128,11 +128,16 @@ class Peer(Probe):
         to the limits of the robot described with exactly its joint names, the latest
         first, and passes if any such robot holds it.
         """
-        described = [urdf_limits(message.data) for message in reversed(self.descriptions)]
         for state in self.states[self.checked:]:
             position = np.array(state.position)
             assert np.all(np.isfinite(position)), state
-            robots = [limits for limits in described if list(limits) == list(state.name)]
+
+            def described():  # the latched description may come after the first states
+                return [limits for limits in map(urdf_limits, (
+                    message.data for message in reversed(self.descriptions)))
+                    if list(limits) == list(state.name)]
+            self.spin_until(described, ANSWER_TIMEOUT)
+            robots = described()
             assert robots, f'a state of joints no robot was described with: {state.name}'
             assert any(all(limits[name][0] <= value <= limits[name][1]
                            for name, value in zip(state.name, position))
