@@ -77,15 +77,13 @@ def interpret_command(robot, current, names, positions):
         if repeated:
             raise CommandRefused(f"joint named more than once: {', '.join(repeated)}")
         index_of = robot.joint_index
-        known = 0
         for name, value in zip(names, values):
             index = index_of.get(name)
             if index is None:
                 unknown.append(name)
             else:
                 target[index] = value
-                known += 1
-        if known == 0:
+        if len(unknown) == count:
             raise CommandRefused(f"no known joint among {', '.join(map(repr, unknown))}; "
                                  f"this robot has {', '.join(robot.joint_names)}")
     clamped_q = np.clip(target, robot.lower, robot.upper)

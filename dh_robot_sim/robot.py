@@ -41,15 +41,14 @@ def repeated_names(names):
 
 def _joint_label(index, names):
     """Return how a message names joint ``index`` (0-based): its number and its name."""
-    if names is not None and index < len(names):
-        return f"joint {index + 1} ('{names[index]}')"
-    return f'joint {index + 1}'
+    return f"joint {index + 1} ('{names[index]}')"
 
 
 def _as_float_array(field, values, names):
-    """Return ``values`` as a 1-D float array, or raise ValueError naming the field and joint."""
-    if isinstance(values, (str, bytes, dict)) or not hasattr(values, '__len__'):
-        raise ValueError(f'{field}: expected a list of numbers, got {values!r}')
+    """
+    Return the sequence ``values`` as a 1-D float array, or raise ValueError naming the
+    field and joint; ``names`` has one name per value.
+    """
     out = np.empty(len(values))
     for i, value in enumerate(values):
         try:

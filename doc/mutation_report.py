@@ -4,18 +4,33 @@ Score mutmut's run of the pure core, and list the survivors not yet explained.
     mutmut results --all true > mutants/results.txt && python doc/mutation_report.py
 
 Prints killed and survived per module and the score (killed / (killed + survived)).
-doc/mutants-equivalent.txt lists the survivors judged equivalent, one line each:
-``<mutant name>: <why it changes nothing that matters>``. Exit code 1 while a survivor is
-neither killed nor listed there.
+doc/mutants-equivalent.txt lists the survivors judged equivalent: a line
+``<mutant name>: <why it changes nothing that matters>``, then the change itself, indented,
+one ``- removed`` / ``+ added`` line each. Mutant numbers shift whenever the code does, so
+an entry is matched by its function and its change, not by its number; ``--update``
+rewrites the file with this run's names, keeping every reason whose change survived again.
+Exit code 1 while a survivor is neither killed nor listed there.
 """
 
+import ast
 import collections
+import difflib
 import os
 import re
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+EQUIVALENT = os.path.join(HERE, 'mutants-equivalent.txt')
 RESULT = re.compile(r'^\s*(dh_robot_sim\.[\w.]+?)\.x\S*: (.+)$')
+MUTANT = re.compile(r'^(?P<module>dh_robot_sim(?:\.\w+)+?)\.(?P<function>x\S+?)__mutmut_'
+                    r'(?P<number>\d+)$')
+HEADER = """\
+# Surviving mutants of `make mutants` judged equivalent: a change that alters nothing
+# that matters. Each entry is "<mutant>: <why>", then the change, indented. Mutant numbers
+# shift with the code, so `python doc/mutation_report.py --update mutants/results.txt`
+# matches entries by function and change and renames them; doc/mutation_report.py fails on
+# any survivor not listed here.
+"""
 
 
 def read_results(path):
@@ -29,21 +44,86 @@ def read_results(path):
     return results
 
 
-def read_equivalent(path):
-    """Return the mutant names listed as equivalent, each with its reason."""
+def read_equivalent(path=EQUIVALENT):
+    """Return {mutant name: (reason, change lines)} from the equivalents file."""
     listed = {}
+    name = None
     with open(path, encoding='utf-8') as stream:
         for line in stream:
-            if line.strip() and not line.startswith('#'):
+            if not line.strip() or line.startswith('#'):
+                continue
+            if line[0].isspace() and name is not None:
+                listed[name][1].append(line.strip())
+            else:
                 name, _, reason = line.partition(': ')
-                listed[name.strip()] = reason.strip()
+                name = name.strip()
+                listed[name] = (reason.strip(), [])
     return listed
+
+
+def _function_sources(module_path):
+    """Return {function name: its source lines} for every def in a mutated module."""
+    with open(module_path, encoding='utf-8') as stream:
+        text = stream.read()
+    lines = text.splitlines()
+    return {node.name: lines[node.lineno:node.end_lineno] for node in ast.walk(ast.parse(text))
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))}
+
+
+def mutant_changes(names, mutants_directory='mutants'):
+    """Return {mutant name: ['- removed', '+ added', ...]}, read from mutmut's copy."""
+    by_module = collections.defaultdict(list)
+    for name in names:
+        match = MUTANT.match(name)
+        if match:
+            by_module[match.group('module')].append(match)
+    changes = {}
+    for module, matches in by_module.items():
+        path = os.path.join(mutants_directory, *module.split('.')) + '.py'
+        if not os.path.exists(path):
+            continue
+        sources = _function_sources(path)
+        for match in matches:
+            function = match.group('function')
+            original = sources.get(f'{function}__mutmut_orig')
+            mutated = sources.get(f'{function}__mutmut_{match.group("number")}')
+            if original is None or mutated is None:
+                continue
+            changes[match.group(0)] = [
+                f'{line[0]} {line[2:].strip()}' for line in
+                difflib.ndiff(original, mutated) if line[:1] in '-+']
+    return changes
+
+
+def _key(name, change):
+    """Return what identifies a mutant across runs: its function and its change."""
+    match = MUTANT.match(name)
+    return (match.group('module'), match.group('function')) if match else name, tuple(change)
+
+
+def update(results, listed, changes, path=EQUIVALENT):
+    """Rewrite the equivalents file for this run's survivors; return how many it lists."""
+    reasons = {_key(name, change): reason for name, (reason, change) in listed.items()}
+    entries = []
+    for name in sorted(n for n, s in results.items() if s == 'survived'):
+        change = changes.get(name)
+        reason = reasons.get(_key(name, change)) if change else None
+        if reason:
+            entries.append(f'{name}: {reason}\n' + ''.join(f'    {c}\n' for c in change))
+    with open(path, 'w', encoding='utf-8') as stream:
+        stream.write(HEADER + ''.join(entries))
+    return len(entries)
 
 
 def main(argv):
     """Print the scores and the unexplained survivors; return 1 if there are any."""
-    results = read_results(argv[0] if argv else os.path.join('mutants', 'results.txt'))
-    listed = read_equivalent(os.path.join(HERE, 'mutants-equivalent.txt'))
+    arguments = [a for a in argv if not a.startswith('--')]
+    results = read_results(arguments[0] if arguments else os.path.join('mutants', 'results.txt'))
+    listed = read_equivalent()
+    if '--update' in argv:
+        survivors = [n for n, s in results.items() if s == 'survived']
+        update(results, listed, mutant_changes(survivors))
+        listed = read_equivalent()
     by_module = collections.defaultdict(collections.Counter)
     for name, status in results.items():
         by_module[name.split('.x')[0]][status] += 1
@@ -54,6 +134,10 @@ def main(argv):
                          if s == 'survived' and n in listed and n.split('.x')[0] == module)
         score = killed / (killed + survived) if killed + survived else 1.0
         print(f'{module:30} {killed:7} {survived:9} {equivalent:11} {score:6.1%}')
+    total = collections.Counter(results.values())
+    print(f"{'all':30} {total['killed']:7} {total['survived']:9} "
+          f"{sum(1 for n in listed if results.get(n) == 'survived'):11} "
+          f"{total['killed'] / max(1, total['killed'] + total['survived']):6.1%}")
     unexplained = sorted(n for n, s in results.items() if s == 'survived' and n not in listed)
     for name in unexplained:
         print(f'unexplained survivor: {name}')

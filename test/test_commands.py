@@ -27,6 +27,12 @@ def test_named_joints_move_and_the_rest_hold():
     assert outcome.unknown_names == [] and outcome.clamped == []
 
 
+def test_a_configuration_given_in_whole_numbers_still_takes_fractions():
+    puma = load_preset('puma560')
+    outcome = interpret_command(puma, [0, 0, 0, 0, 0, 0], ['joint2'], [0.25])
+    np.testing.assert_array_equal(outcome.q, [0.0, 0.25, 0.0, 0.0, 0.0, 0.0])
+
+
 def test_clamping_reports_joint_and_excess():
     outcome = interpret_command(puma(), puma().home, ['joint5'], [-2.0])
     assert outcome.q[4] == pytest.approx(-math.radians(100))
@@ -143,6 +149,11 @@ def test_a_target_pose_becomes_the_4x4_it_names():
     np.testing.assert_allclose(target, [[0, -1, 0, 0.1], [1, 0, 0, -0.2], [0, 0, 1, 0.3],
                                         [0, 0, 0, 1]], atol=1e-15)  # 90 deg about z
     assert interpret_target('world', 'world', (0, 0, 0), (0, 0, 0, 1))[3, 3] == 1.0
+    # the limit itself is not beyond it, in any coordinate
+    for axis in range(3):
+        position = [0.0, 0.0, 0.0]
+        position[axis] = -1e9
+        assert interpret_target('', 'world', position, (0, 0, 0, 1))[axis, 3] == -1e9
 
 
 @pytest.mark.parametrize('frame, position, quaternion, words', [

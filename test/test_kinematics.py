@@ -115,3 +115,41 @@ def test_rpy_at_the_gimbal_lock_gives_the_same_rotation_with_roll_zero(pitch, ro
     recovered = matrix_to_rpy(rotation)
     assert recovered[0] == 0.0 and recovered[1] == pytest.approx(pitch, abs=1e-12)
     np.testing.assert_allclose(rpy_to_matrix(*recovered), rotation, atol=1e-12)
+
+
+def exact_quaternion(axis, angle):
+    """Return (x, y, z, w) of ``angle`` about the unit ``axis``, straight from the definition."""
+    return np.append(math.sin(0.5 * angle) * np.asarray(axis), math.cos(0.5 * angle))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 2), st.lists(st.floats(-1e-5, 1e-5), min_size=3, max_size=3),
+       st.floats(0.0, 1e-6), st.booleans())
+def test_matrix_to_quaternion_keeps_full_precision_a_hair_from_180_degrees(
+        dominant, tilt, short, backwards):
+    # the axis is a coordinate axis tilted by at most 1e-5: the branch of the dominant
+    # diagonal element keeps every digit, any other branch divides by a component ~1e-5
+    axis = np.eye(3)[dominant] + tilt
+    axis /= np.linalg.norm(axis)
+    angle = (math.pi - short) * (-1.0 if backwards else 1.0)
+    quaternion = matrix_to_quaternion(rodrigues(axis, angle))
+    expected = exact_quaternion(axis, angle)
+    miss = min(np.abs(quaternion - expected).max(), np.abs(quaternion + expected).max())
+    assert miss < 1e-12
+
+
+@pytest.mark.parametrize('yaw', [math.pi / 2, -math.pi / 2])
+@pytest.mark.parametrize('roll', [0.3, -2.0])
+def test_rpy_with_the_x_axis_turned_onto_y_is_not_taken_for_the_gimbal_lock(roll, yaw):
+    # r00 = cos(yaw) cos(pitch) is 0 here, but r10 is not: pitch is 0, far from the lock
+    recovered = matrix_to_rpy(rpy_to_matrix(roll, 0.0, yaw))
+    np.testing.assert_allclose(recovered, [roll, 0.0, yaw], atol=1e-12)
+
+
+@pytest.mark.parametrize('angle', [1e-13, 3e-14])
+def test_the_rotation_vector_of_a_tiny_turn_is_the_turn(angle):
+    for axis, rotation in ((0, rot_x(angle)), (2, rot_z(angle))):
+        expected = np.zeros(3)
+        expected[axis] = angle
+        np.testing.assert_allclose(rotation_vector(rotation[:3, :3]), expected, rtol=1e-6,
+                                   atol=0.0)

@@ -1,6 +1,7 @@
 """Velocity limits and joint trajectories: the motion rules the node follows."""
 
 import math
+import re
 
 from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.motion import (Motion, step_toward, Trajectory, TrajectoryRefused,
@@ -266,3 +267,89 @@ def test_a_non_finite_set_point_is_never_taken():
     q, done = motion.step(np.full(6, 0.1), 2.0, robot.lower, robot.upper)
     np.testing.assert_array_equal(q, np.full(6, 0.1))  # held
     assert done and not motion.moving
+
+
+def hermite(t, t0, t1, p0, p1, v0, v1):
+    """Return the cubic Hermite segment through (t0, p0, v0) and (t1, p1, v1) at t."""
+    basis = np.array([[2, -3, 0, 1], [1, -2, 1, 0], [-2, 3, 0, 0], [1, -1, 0, 0]], float)
+    s = (t - t0) / (t1 - t0)
+    weights = basis @ [s ** 3, s ** 2, s, 1.0]
+    h = t1 - t0
+    return weights[0] * p0 + weights[1] * h * v0 + weights[2] * p1 + weights[3] * h * v1
+
+
+def test_a_cubic_of_two_joints_over_long_segments_is_the_hermite_spline():
+    times = [2.0, 5.0, 9.0]
+    positions = np.array([[0.2, -0.1], [0.6, 0.3], [-0.4, 0.5]])
+    velocities = np.array([[0.1, -0.05], [-0.2, 0.1], [0.3, -0.2]])
+    trajectory = Trajectory(puma(), ['joint1', 'joint3'], times, positions, velocities)
+    start = np.array([0.05, 0.0])
+    knots = [(0.0, start, np.zeros(2))] + list(zip(times, positions, velocities))
+    for (t0, p0, v0), (t1, p1, v1) in zip(knots, knots[1:]):
+        for t in np.linspace(t0, t1, 7)[1:-1]:
+            np.testing.assert_allclose(trajectory.setpoint(t, start),
+                                       hermite(t, t0, t1, p0, p1, v0, v1), atol=1e-12)
+
+
+def test_set_points_are_clipped_into_the_lower_limit_too():
+    # both points at the lower limit; leaving the first one downward dips below it
+    lower = puma().lower[1]
+    trajectory = Trajectory(puma(), ['joint2'], [1.0, 2.0], [[lower - 1.0], [lower]],
+                            [[-5.0], [0.0]])
+    assert trajectory.positions[0, 0] == lower
+    assert trajectory.setpoint(1.5, [0.0])[0] < lower
+    motion = Motion(velocity_limits(0.0, 6), 0.01)
+    motion.follow(trajectory, 0.0, np.zeros(6))
+    path = np.array(run(motion, np.zeros(6), 0.0, 0.05))
+    assert path[:, 1].min() == lower
+
+
+def test_only_points_outside_the_limits_are_reported_by_their_excess():
+    inside = Trajectory(puma(), ['joint1'], [1.0], [[puma().upper[0]]], [[]])
+    assert inside.clamped == []
+    upper = puma().upper[0]
+    slightly = Trajectory(puma(), ['joint1'], [1.0], [[upper + 0.5]], [[]])
+    assert slightly.clamped == [f'joint1 by up to 0.5 (limits [{puma().lower[0]:.6g}, '
+                                f'{upper:.6g}])']
+
+
+def test_times_out_of_order_name_both_points_and_their_times():
+    with pytest.raises(TrajectoryRefused, match=re.escape(
+            'point 2: time_from_start 1.5 s is not after point 1 (2 s)')):
+        Trajectory(puma(), ['joint1'], [1.0, 2.0, 1.5], [[0.0]] * 3, [[]] * 3)
+
+
+def test_a_new_motion_is_idle_and_holds_where_the_robot_is():
+    motion = Motion(velocity_limits(1.0, 6), 0.01)
+    assert not motion.moving
+    q = np.full(6, 0.1)
+    assert motion.heading(q) is q
+    np.testing.assert_array_equal(motion.step(q, 0.0, puma().lower, puma().upper)[0], q)
+
+
+@pytest.mark.parametrize('value', [None, object(), 'fast'])
+def test_a_speed_that_is_neither_number_nor_list_is_refused(value):
+    with pytest.raises(ValueError, match='max_joint_velocity must be a number or a list'):
+        velocity_limits(value, 3)
+
+
+def test_at_most_1000_speeds_are_taken():
+    assert len(velocity_limits([1.0] * 1000, None)) == 1000
+    with pytest.raises(ValueError, match='1001 values, more than any robot has'):
+        velocity_limits([1.0] * 1001, None)
+
+
+def test_whole_numbers_anywhere_are_taken_as_the_reals_they_stand_for():
+    trajectory = Trajectory(puma(), ['joint1', 'joint4'], [1, 2], [[1, 0], [0, 1]],
+                            [[1, 1], [0, 0]])
+    np.testing.assert_allclose(trajectory.setpoint(1.5, [0, 0]),
+                               hermite(1.5, 1.0, 2.0, np.array([1.0, 0.0]),
+                                       np.array([0.0, 1.0]), np.ones(2), np.zeros(2)))
+    np.testing.assert_allclose(trajectory.setpoint(0.5, [0, 0]),
+                               hermite(0.5, 0.0, 1.0, np.zeros(2), np.array([1.0, 0.0]),
+                                       np.zeros(2), np.ones(2)))
+    assert trajectory.setpoint(-1.0, [0, 0]).dtype == float
+    motion = Motion(velocity_limits(0, 6), 0.01)
+    motion.follow(trajectory, 0, [0, 0, 0, 0, 0, 0])
+    q, _ = motion.step([0, 0, 0, 0, 0, 0], 1.5, puma().lower, puma().upper)
+    np.testing.assert_allclose(q[[0, 3]], trajectory.setpoint(1.5, [0.0, 0.0]))

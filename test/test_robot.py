@@ -459,3 +459,68 @@ def test_the_one_line_summary_gives_the_joint_count_kinds_and_convention():
 @given(st.lists(st.sampled_from(['joint1', 'joint2', 'j3', 'x', '']), max_size=12))
 def test_repeated_names_are_those_named_more_than_once(names):
     assert repeated_names(names) == sorted({n for n in names if names.count(n) > 1})
+
+
+@pytest.mark.parametrize('convention', ['standard', 'modified'])
+def test_unit_lengths_and_untwisted_links_take_no_shortcut(convention):
+    # a = 1, d = 1 and alpha = 0 exactly are the values a fast path might mistake for "none"
+    robot = Robot(['revolute', 'prismatic', 'revolute'], [0.0, 0.3, 0.0], [1.0, 0.5, 1.0],
+                  [1.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-3.0, 0.0, -3.0], [3.0, 2.0, 3.0],
+                  convention=convention)
+    q = np.array([0.4, 1.0, -0.7])
+    theta, d = robot.joint_parameters(q)
+    links = [dh_transform(*row, convention) for row in zip(theta, d, robot.a, robot.alpha)]
+    expected = reduce(np.matmul, links)
+    np.testing.assert_allclose(robot.fk(q), expected, atol=1e-14)
+    np.testing.assert_allclose(robot.fk_batch(np.array([q, q]))[1], expected, atol=1e-14)
+
+
+def test_refusals_count_joints_from_one_and_name_them_when_no_names_are_given():
+    table = {'joint_types': ['revolute'] * 3, 'theta': [0.0] * 3, 'd': [0.0, 0.0, 'x'],
+             'a': [1.0] * 3, 'alpha': [0.0] * 3, 'joint_min': [-1.0] * 3, 'joint_max': [1.0] * 3}
+    with pytest.raises(ValueError, match=r"^joint 3 \('joint3'\): d is not a number: 'x'$"):
+        Robot(**table, joint_names=None)
+    # names that fall short of the table are refused as such, never an IndexError
+    with pytest.raises(ValueError, match='joint_names: 2 names for 3 joints'):
+        Robot(**table, joint_names=['a', 'b'])
+
+
+@pytest.mark.parametrize('value', ['0.1', b'0.1', {'a': 1}, 7.0, None])
+def test_a_field_that_is_not_a_list_is_refused_naming_it(value):
+    table = {'joint_types': ['revolute'], 'theta': [0.0], 'd': [0.0], 'a': [1.0],
+             'alpha': [0.0], 'joint_min': [-1.0], 'joint_max': [1.0]}
+    table['d'] = value
+    with pytest.raises(ValueError, match=r'^d: expected a list of 1 numbers, got '):
+        Robot(**table)
+
+
+@pytest.mark.parametrize('names, words', [
+    (['ok', 'bad name'], "joint 2: joint_names entry 'bad name' is not a ROS name"),
+    (['ok', 'base_joint'], "joint 2: joint_names entry 'base_joint' is a name the URDF"),
+    (['ok', 7], 'joint 2: joint_names entry 7'),
+])
+def test_a_bad_joint_name_is_refused_naming_its_joint_from_one(names, words):
+    with pytest.raises(ValueError) as error:
+        Robot(['revolute'] * 2, [0.0] * 2, [0.0] * 2, [1.0] * 2, [0.0] * 2, [-1.0] * 2,
+              [1.0] * 2, names)
+    assert str(error.value).startswith(words)
+
+
+def test_manipulability_of_a_redundant_arm_is_not_zero():
+    # 7 joints and 6 task rows: J J^T is 6 x 6 and regular, J^T J is 7 x 7 and singular
+    robot = load_preset('gen3')
+    q = robot.random(np.random.default_rng(3))
+    j = robot.jacobian(q)
+    assert robot.manipulability(q) == pytest.approx(math.sqrt(np.linalg.det(j @ j.T)), rel=1e-9)
+    assert robot.manipulability(q) > 1e-3
+
+
+def test_random_draws_from_the_generator_given_and_without_one():
+    robot = load_preset('puma560')
+    first = robot.random(np.random.default_rng(5))
+    np.testing.assert_array_equal(first, robot.random(np.random.default_rng(5)))
+    np.testing.assert_array_equal(first, np.random.default_rng(5).uniform(robot.lower,
+                                                                           robot.upper))
+    unseeded = robot.random()
+    assert unseeded.shape == (6,) and np.all((unseeded >= robot.lower)
+                                             & (unseeded <= robot.upper))
