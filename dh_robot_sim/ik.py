@@ -188,10 +188,8 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
                 q, transform, jacobian, error, cost = (trial, trial_transform, trial_jacobian,
                                                        trial_error, trial_cost)
                 damping = max(damping * 0.1, _DAMPING_MIN)
-            else:
-                damping *= 10.0
-                if damping > _DAMPING_MAX:
-                    break
+            else:  # a stuck descent ends at the stall test above
+                damping = min(damping * 10.0, _DAMPING_MAX)
         if best is None or cost < best[1]:
             best = (q, cost, transform)
         if converged(error) or time.monotonic() > deadline:

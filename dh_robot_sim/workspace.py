@@ -80,8 +80,8 @@ def height_colours(z):
     z = np.asarray(z, dtype=float)
     span = z.max() - z.min() if len(z) else 0.0
     t = (z - z.min()) / span if span > 0 else np.full(len(z), 0.5)
-    lower_half = np.clip(2.0 * t, 0.0, 1.0)[:, None]
-    upper_half = np.clip(2.0 * t - 1.0, 0.0, 1.0)[:, None]
+    lower_half = 2.0 * t[:, None]  # each in [0, 1] where np.where takes it
+    upper_half = lower_half - 1.0
     return np.where(t[:, None] <= 0.5,
                     LOW_COLOUR + lower_half * (MID_COLOUR - LOW_COLOUR),
                     MID_COLOUR + upper_half * (HIGH_COLOUR - MID_COLOUR))

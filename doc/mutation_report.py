@@ -66,7 +66,8 @@ def _function_sources(module_path):
     with open(module_path, encoding='utf-8') as stream:
         text = stream.read()
     lines = text.splitlines()
-    return {node.name: lines[node.lineno:node.end_lineno] for node in ast.walk(ast.parse(text))
+    return {node.name: [lines[node.lineno - 1].replace(node.name, 'function', 1)]
+            + lines[node.lineno:node.end_lineno] for node in ast.walk(ast.parse(text))
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))}
 
 

@@ -3,7 +3,7 @@
 import math
 
 from dh_robot_sim import load_preset, Robot
-from dh_robot_sim.ik import into_limits
+from dh_robot_sim.ik import into_limits, MAX_ITERATIONS, solve_ik, StartTable
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
@@ -229,3 +229,105 @@ def test_into_limits_lands_inside_and_turns_revolute_joints_by_whole_turns(value
     turned = ~inside & revolute & (upper - lower >= 2 * math.pi)
     turns = (limited[turned] - q[turned]) / (2 * math.pi)
     np.testing.assert_allclose(turns, np.round(turns), atol=1e-9)
+
+
+# ------------------------------------------------------------------------ start table
+def brute_force_nearest(table, robot, target, count, position_only):
+    """Return the table's configurations by the documented distance to ``target``, nearest first."""
+    poses = robot.fk_batch(table.configurations)
+    distance = np.sum((poses[:, :3, 3] - target[:3, 3]) ** 2, axis=1)
+    if not position_only:
+        weight = (robot.reach / 4.0) ** 2
+        distance += weight * (3.0 - np.einsum('ij,nij->n', target[:3, :3], poses[:, :3, :3]))
+    return table.configurations[np.argsort(distance, kind='stable')[:count]]
+
+
+@pytest.mark.parametrize('name', ['puma560', 'scara', 'stanford'])
+def test_the_nearest_starts_are_those_of_the_documented_distance(name):
+    robot = load_preset(name)
+    table = StartTable(robot, samples=500)
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        target = robot.fk(robot.random(rng))
+        for count in (1, 3, 8):
+            for position_only in (False, True):
+                np.testing.assert_array_equal(
+                    table.nearest(target, count, position_only),
+                    brute_force_nearest(table, robot, target, count, position_only))
+        np.testing.assert_array_equal(table.nearest(target, 4),
+                                      brute_force_nearest(table, robot, target, 4, False))
+
+
+def test_the_start_table_lies_inside_the_limits_and_is_the_same_each_time():
+    robot = load_preset('puma560')  # joint 3 tops out at 0.785 rad: below 1
+    table = StartTable(robot, samples=2000)
+    assert np.all((table.configurations >= robot.lower) & (table.configurations <= robot.upper))
+    assert table.configurations[:, 2].max() > 0.7
+    np.testing.assert_array_equal(table.configurations, StartTable(robot, 2000).configurations)
+    seeded = StartTable(robot, 50, np.random.default_rng(11)).configurations
+    np.testing.assert_array_equal(seeded, np.random.default_rng(11).uniform(
+        robot.lower, robot.upper, (50, 6)))
+
+
+def test_the_first_attempt_starts_from_the_nearest_start_or_else_from_home():
+    robot = load_preset('puma560')
+    table = StartTable(robot, samples=500)
+    target = robot.fk(np.radians([30, 40, -60, 10, 20, 30]))
+    for position_only in (True, False):
+        first = table.nearest(target, 1, position_only)[0]
+        np.testing.assert_array_equal(
+            solve_ik(robot, target, position_only=position_only, starts=table, restarts=0).q,
+            solve_ik(robot, target, q0=first, position_only=position_only, restarts=0).q)
+    np.testing.assert_array_equal(solve_ik(robot, target, restarts=0).q,
+                                  solve_ik(robot, target, q0=robot.home, restarts=0).q)
+
+
+def test_iterations_and_attempts_are_counted():
+    robot = load_preset('puma560')
+    target = robot.fk(np.radians([30, 40, -60, 10, 20, 30]))
+    reached = solve_ik(robot, target, restarts=0)
+    assert reached.success and reached.attempts == 1
+    assert 2 <= reached.iterations <= MAX_ITERATIONS
+    far = np.eye(4)
+    far[:3, 3] = (3.0, 0.0, 0.0)
+    missed = solve_ik(robot, far, restarts=2)
+    assert not missed.success and missed.attempts == 3
+    assert 3 <= missed.iterations <= 3 * MAX_ITERATIONS
+    assert isinstance(missed.orientation_error, float) and missed.orientation_error >= 0.0
+
+
+def test_a_stretched_arm_pointed_at_a_target_beyond_reach_gives_up_where_it_is():
+    # every step from the straight arm lands farther away: the damping grows until it quits
+    arm = Robot(['revolute'] * 2, [0.0] * 2, [0.0] * 2, [1.0, 1.0], [0.0] * 2,
+                [-math.pi] * 2, [math.pi] * 2)
+    target = np.eye(4)
+    target[:3, 3] = (5.0, 0.0, 0.0)
+    result = solve_ik(arm, target, q0=[0.0, 0.0], restarts=0)
+    assert not result.success and result.attempts == 1
+    np.testing.assert_array_equal(result.q, [0.0, 0.0])
+    assert result.position_error == pytest.approx(3.0, abs=1e-12)
+
+
+def test_random_restarts_are_the_same_each_time_and_drawn_from_the_generator_given():
+    robot = load_preset('puma560')
+    far = np.eye(4)
+    far[:3, 3] = (3.0, 0.0, 0.0)
+    # no iterations: the answer is the best of the starts themselves, home then random ones
+    first = solve_ik(robot, far, restarts=6, max_iterations=0)
+    np.testing.assert_array_equal(first.q, solve_ik(robot, far, restarts=6, max_iterations=0).q)
+    assert np.all((first.q >= robot.lower) & (first.q <= robot.upper))
+    drawn = [solve_ik(robot, far, restarts=6, max_iterations=0,
+                      rng=np.random.default_rng(seed)).q for seed in (1, 2)]
+    assert not np.array_equal(drawn[0], drawn[1])
+    starts = np.random.default_rng(1).uniform(robot.lower, robot.upper, (6, 6))
+    assert any(np.array_equal(drawn[0], q) for q in [robot.home, *starts])
+
+
+def test_into_limits_never_turns_a_prismatic_joint_nor_a_joint_already_inside():
+    lower, upper = np.array([0.0, -4.6]), np.array([0.5, 4.6])
+    revolute = np.array([False, True])
+    # 2 pi + 0.2 less one whole turn would land inside the slide's travel: it is clipped
+    np.testing.assert_array_equal(into_limits(np.array([2 * math.pi + 0.2, 3.0]), lower, upper,
+                                              revolute), [0.5, 3.0])
+    np.testing.assert_array_equal(into_limits(np.array([0.2, 5.0]), lower, upper, revolute),
+                                  [0.2, 5.0 - 2 * math.pi])

@@ -3,7 +3,7 @@
 import io
 import xml.etree.ElementTree as ET
 
-from dh_robot_sim import load_preset, PRESETS
+from dh_robot_sim import load_preset, PRESETS, Robot
 from dh_robot_sim.urdf import link_names, robot_to_urdf, root_link_problem
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -83,3 +83,33 @@ def test_the_root_link_must_be_a_frame_name_and_not_one_of_the_robots_links():
         'tool'}
     for frame in ('world', 'cell_2/world'):  # and the XML is well-formed with it
         ET.fromstring(robot_to_urdf(robot, root_link=frame))
+
+
+def test_the_urdf_holds_elements_only_and_names_each_twist_joint_from_one():
+    root = ET.fromstring(robot_to_urdf(load_preset('puma560')))
+    for element in root.iter():
+        assert not (element.text or '').strip() and not (element.tail or '').strip()
+    fixed = [j.get('name') for j in root.findall('joint') if j.get('type') == 'fixed']
+    assert fixed == ['base_joint'] + [f'link{i}_fixed' for i in range(1, 7)] + ['tool_joint']
+
+
+def test_a_small_robot_gets_spheres_of_a_floor_size():
+    tiny = Robot(['revolute'], [0.0], [0.0], [0.03], [0.0], [-1.0], [1.0])
+    radii = {float(s.get('radius')) for s in ET.fromstring(robot_to_urdf(tiny)).iter('sphere')}
+    assert radii == {0.1 * 0.02}
+
+
+def test_a_bad_root_link_is_quoted_in_the_refusal():
+    assert root_link_problem(load_preset('puma560'), '0world').startswith(
+        "frame_id '0world' is not a frame name")
+
+
+def test_the_robot_is_named_dh_robot_unless_named():
+    assert ET.fromstring(robot_to_urdf(load_preset('scara'))).get('name') == 'dh_robot'
+
+
+def test_every_link_of_a_modified_table_has_its_sphere():
+    robot = load_preset('puma560_modified')
+    radii = [float(s.get('radius')) for s in
+             ET.fromstring(robot_to_urdf(robot)).iter('sphere')]
+    assert radii == pytest.approx([0.02 * robot.reach] * (robot.dof + 1))

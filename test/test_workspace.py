@@ -4,7 +4,7 @@ import math
 
 from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.workspace import (height_colours, HIGH_COLOUR, LOW_COLOUR, MID_COLOUR,
-                                    sample_workspace, workspace_spec)
+                                    sample_workspace, SLICE, workspace_spec)
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
@@ -108,3 +108,21 @@ def test_the_workspace_marker_is_in_the_world_with_dots_of_a_fixed_share_of_the_
     np.testing.assert_array_equal(spec.pose, np.eye(4))
     assert spec.scale == pytest.approx((0.02, 0.02, 0.02))  # 0.8% of the room's size
     np.testing.assert_array_equal(spec.points, workspace.points)
+
+
+def test_height_colours_scale_to_any_span_and_take_an_empty_cloud():
+    np.testing.assert_allclose(height_colours([-2.0, 2.0, 6.0, 0.0]),
+                               [LOW_COLOUR, MID_COLOUR, HIGH_COLOUR,
+                                (LOW_COLOUR + MID_COLOUR) / 2], atol=1e-15)
+    assert height_colours([]).shape == (0, 4)
+
+
+def test_one_sample_and_a_count_past_one_slice_are_sampled_exactly():
+    robot = load_preset('puma560')
+    assert sample_workspace(robot, 1).points.shape == (1, 3)
+    assert sample_workspace(robot, SLICE + 7).points.shape == (SLICE + 7, 3)
+
+
+def test_the_workspace_marker_is_green_where_no_colour_of_its_own_is_given():
+    spec = workspace_spec(sample_workspace(load_preset('puma560'), 5), 1.0)
+    assert spec.color == tuple(MID_COLOUR)
