@@ -255,3 +255,97 @@ def test_the_room_lines_lie_on_the_ground_and_the_two_back_walls():
                                np.round(np.linspace(x0, x1, 11), 12))
     np.testing.assert_allclose(np.unique(np.round(lines[np.isclose(lines[:, 0], x0)][:, 2], 12)),
                                np.round(np.linspace(z0, z1, 11), 12))
+
+
+def scaled(robot, k):
+    """Return ``robot`` with every length (a, d, slide travel, base and tool offsets) times k."""
+    lengths = np.where(robot.is_revolute, 1.0, k)  # the D-H variable's unit per joint
+    base, tool = robot.base.copy(), robot.tool.copy()
+    base[:3, 3] *= k
+    tool[:3, 3] *= k
+    return Robot(robot.joint_types, robot.theta, robot.d * k, robot.a * k, robot.alpha,
+                 robot.lower * lengths, robot.upper * lengths, robot.joint_names,
+                 convention=robot.convention, base=base, tool=tool,
+                 joint_offset=robot.joint_offset * lengths), lengths
+
+
+@pytest.mark.parametrize('name', ['stanford', 'puma560_modified', 'example2'])
+def test_a_robot_three_times_the_size_gives_every_marker_three_times_the_size(name):
+    robot = offset_robot() if name == 'stanford' else load_preset(name)
+    big, lengths = scaled(robot, 3.0)
+    q = robot.random(np.random.default_rng(8))
+    small_specs = RobotScene(robot, show_frames=True).markers(q)
+    big_specs = RobotScene(big, show_frames=True).markers(q * lengths)
+    assert RobotScene(robot).size > 0.2  # above the floor, where size follows the reach
+    for small, large in zip(small_specs, big_specs):
+        assert (small.ns, small.id) == (large.ns, large.id)
+        np.testing.assert_allclose(large.pose[:3, :3], small.pose[:3, :3], atol=1e-12)
+        np.testing.assert_allclose(large.pose[:3, 3], 3.0 * small.pose[:3, 3], atol=1e-12)
+        if small.kind == 'TRIANGLE_LIST':  # RViz multiplies the points by the scale
+            assert small.scale == large.scale == (1.0, 1.0, 1.0)
+        else:
+            np.testing.assert_allclose(large.scale, 3.0 * np.array(small.scale), rtol=1e-12)
+        if small.points is not None:
+            np.testing.assert_allclose(large.points, 3.0 * np.asarray(small.points),
+                                       atol=1e-12)
+
+
+@pytest.mark.parametrize('name', ['stanford', 'puma560'])
+def test_moving_points_and_static_say_truly_what_a_move_changes(name):
+    robot = load_preset(name)
+    scene = RobotScene(robot, show_frames=True)
+    rng = np.random.default_rng(6)
+    first, second = scene.markers(robot.random(rng)), scene.markers(robot.random(rng))
+    for a, b in zip(first, second):
+        points_move = a.points is not None and not np.array_equal(a.points, b.points)
+        assert a.moving_points == points_move, a
+        unchanged = (np.array_equal(a.pose, b.pose) and a.scale == b.scale and a.text == b.text
+                     and not points_move)
+        assert a.static == (unchanged and a.ns in ('base', 'room')), a
+        assert a.pose.shape == (4, 4) and len(a.scale) == 3
+
+
+def test_a_slide_with_an_offset_has_its_carriage_and_rail_where_d_puts_them():
+    arm = load_preset('stanford')
+    offset = np.array([0.0, 0.0, 0.15, 0.0, 0.0, 0.0])
+    robot = Robot(arm.joint_types, arm.theta, arm.d, arm.a, arm.alpha, arm.lower, arm.upper,
+                  joint_offset=offset)
+    q = robot.home.copy()
+    q[2] = 0.4
+    frames = robot.frames(q)
+    specs = by_key(RobotScene(robot).markers(q))
+    origin, z = frames[2][:3, 3], frames[2][:3, 2]
+    d = q[2] + offset[2]
+    np.testing.assert_allclose(specs[('joints', 2)].pose[:3, 3], origin + d * z, atol=1e-12)
+    rail = specs[('joints', robot.dof + 2)]
+    ends = (rail.pose[:3, :3] @ rail.points.T).T + rail.pose[:3, 3]
+    np.testing.assert_allclose(ends, [origin + (robot.lower[2] + offset[2]) * z,
+                                      origin + (robot.upper[2] + offset[2]) * z], atol=1e-12)
+
+
+def test_the_frames_are_one_marker_with_x_red_y_green_z_blue():
+    robot = load_preset('puma560')
+    frames = by_key(RobotScene(robot, show_frames=True).markers(robot.home))[('frames', 0)]
+    colours = np.asarray(frames.colors)
+    assert len(colours) == len(frames.points) == 6 * (robot.dof + 1)
+    for k, channel in enumerate((0, 1, 2)):  # RViz's convention: x red, y green, z blue
+        for colour in colours[2 * k::6]:
+            assert np.argmax(colour[:3]) == channel
+
+
+def test_a_rounded_negative_entry_shows_as_zero_not_minus_zero():
+    transform = np.eye(4)
+    transform[0, 1], transform[2, 3] = -1e-4, -4e-4
+    text = readout_text(transform)
+    assert '-0.000' not in text and text.splitlines()[1] == 'o:  0.000  1.000  0.000'
+
+
+def test_the_gripper_fingers_are_mirror_images_across_the_tool_xz_plane():
+    robot = load_preset('puma560')
+    q = robot.random(np.random.default_rng(9))
+    tool = robot.fk(q)
+    specs = by_key(RobotScene(robot).markers(q))
+    left, right = (np.linalg.solve(tool, specs[('end_effector', k)].pose) for k in (1, 2))
+    np.testing.assert_allclose(left[:3, :3], np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(left[:3, 3], right[:3, 3] * [1.0, -1.0, 1.0], atol=1e-12)
+    assert left[1, 3] > 0.0 and left[0, 3] == pytest.approx(0.0, abs=1e-12)
