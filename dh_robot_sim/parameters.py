@@ -169,68 +169,73 @@ def _triple(name, description):
                          'zeros', dynamic_typing=True)
 
 
-PARAMETERS = (
-    ParameterSpec('preset', 'string', 'default',
-                  'preset name or preset/params YAML path; fills the table parameters at '
-                  'start-up (unless joint_types is given) and whenever it is set. Presets: '
-                  + ', '.join(PRESET_NAMES), text, '`default`'),
-    ParameterSpec('joint_names', 'string[]', [], 'joint names, one per D-H row',
-                  string_list, 'joint1..jointN', dynamic_typing=True),
-    ParameterSpec('joint_types', 'string[]', [],
-                  "per D-H row: 'revolute' (variable theta) or 'prismatic' (variable d)",
-                  string_list, 'from preset', dynamic_typing=True),
-    _table_column('theta', 'D-H theta per row (rad); at home for revolute joints, whose '
-                  'home value is theta - joint_offset'),
-    _table_column('d', 'D-H d per row (m); at home for prismatic joints, whose home value '
-                  'is d - joint_offset'),
-    _table_column('a', 'D-H a per row (m)'),
-    _table_column('alpha', 'D-H alpha per row (rad)'),
-    _table_column('joint_min', 'lower limit of each joint value (rad or m)'),
-    _table_column('joint_max', 'upper limit of each joint value (rad or m)'),
-    ParameterSpec('joint_offset', 'double[]', [],
-                  'per row, the D-H variable minus the joint value: theta = q + offset '
-                  '(revolute, rad), d = q + offset (prismatic, m); empty = zeros',
-                  number_list, 'zeros', dynamic_typing=True),
-    ParameterSpec('convention', 'string', 'standard',
-                  "'standard' (Rz Tz Tx Rx) or 'modified' (Craig: Rx Tx Rz Tz)",
-                  text, '`standard`'),
-    _triple('base_xyz', 'position of D-H frame 0 in frame_id (m)'),
-    _triple('base_rpy', 'orientation of D-H frame 0 in frame_id, roll pitch yaw (rad)'),
-    _triple('tool_xyz', 'tool position in the last D-H frame (m)'),
-    _triple('tool_rpy', 'tool orientation in the last D-H frame, roll pitch yaw (rad)'),
-    ParameterSpec('frame_id', 'string', 'world', 'frame of the published pose and markers: '
-                  "a TF frame name, not one of the robot's own links", frame, '`world`',
-                  read_only=True),
-    ParameterSpec('publish_rate', 'double', 10.0,
-                  'periodic republish of joint_states and the pose at rest (Hz, 0.1 to 1000); '
-                  'while commands publish faster, it waits', rate_between(0.1, 1000.0), '10',
-                  read_only=True, dynamic_typing=True),
-    ParameterSpec('marker_rate', 'double', 30.0,
-                  'upper bound on robot_markers publishing (Hz, 0.1 to 100)',
-                  rate_between(0.1, 100.0), '30', read_only=True, dynamic_typing=True),
-    ParameterSpec('show_frames', 'bool', False,
-                  'draw x/y/z axes of every D-H frame in robot_markers (taken on ~/set)',
-                  flag, 'false'),
-    ParameterSpec('show_readout', 'bool', True,
-                  'draw the n, o, a, P readout in robot_markers (taken on ~/set)',
-                  flag, 'true'),
-    ParameterSpec('workspace_samples', 'integer', DEFAULT_SAMPLES,
-                  f'configurations sampled by ~/workspace (1 to {MAX_WORKSPACE_SAMPLES:,})',
-                  count_between(1, MAX_WORKSPACE_SAMPLES), str(DEFAULT_SAMPLES),
-                  dynamic_typing=True),
-    ParameterSpec('max_joint_velocity', 'double or double[]', 0.0,
-                  'joint speed limits (rad/s or m/s, 1e-6 to 1e6): one for all or one per '
-                  'joint; 0 = instantaneous', speed, '0', dynamic_typing=True),
-    ParameterSpec('sim_rate', 'double', 100.0,
-                  'rate of the motion toward targets and along trajectories (Hz, 1 to 1000)',
-                  rate_between(1.0, 1000.0), '100', read_only=True, dynamic_typing=True),
-    ParameterSpec('save_path', 'string', '',
-                  'file ~/save writes (default ~/.ros/dh_robot_sim/<robot_name>.yaml)',
-                  text, '`~/.ros/dh_robot_sim/<robot_name>.yaml`'),
-    ParameterSpec('robot_name', 'string', '',
-                  'name of the saved robot: a file name, not a path (default: the '
-                  "preset's name)", file_name, "the preset's name"),
-)
+def parameter_table():
+    """Return every dh_sim_node parameter as a ParameterSpec, in the README's order."""
+    return (
+        ParameterSpec('preset', 'string', 'default',
+                      'preset name or preset/params YAML path; fills the table parameters at '
+                      'start-up (unless joint_types is given) and whenever it is set. Presets: '
+                      + ', '.join(PRESET_NAMES), text, '`default`'),
+        ParameterSpec('joint_names', 'string[]', [], 'joint names, one per D-H row',
+                      string_list, 'joint1..jointN', dynamic_typing=True),
+        ParameterSpec('joint_types', 'string[]', [],
+                      "per D-H row: 'revolute' (variable theta) or 'prismatic' (variable d)",
+                      string_list, 'from preset', dynamic_typing=True),
+        _table_column('theta', 'D-H theta per row (rad); at home for revolute joints, whose '
+                      'home value is theta - joint_offset'),
+        _table_column('d', 'D-H d per row (m); at home for prismatic joints, whose home value '
+                      'is d - joint_offset'),
+        _table_column('a', 'D-H a per row (m)'),
+        _table_column('alpha', 'D-H alpha per row (rad)'),
+        _table_column('joint_min', 'lower limit of each joint value (rad or m)'),
+        _table_column('joint_max', 'upper limit of each joint value (rad or m)'),
+        ParameterSpec('joint_offset', 'double[]', [],
+                      'per row, the D-H variable minus the joint value: theta = q + offset '
+                      '(revolute, rad), d = q + offset (prismatic, m); empty = zeros',
+                      number_list, 'zeros', dynamic_typing=True),
+        ParameterSpec('convention', 'string', 'standard',
+                      "'standard' (Rz Tz Tx Rx) or 'modified' (Craig: Rx Tx Rz Tz)",
+                      text, '`standard`'),
+        _triple('base_xyz', 'position of D-H frame 0 in frame_id (m)'),
+        _triple('base_rpy', 'orientation of D-H frame 0 in frame_id, roll pitch yaw (rad)'),
+        _triple('tool_xyz', 'tool position in the last D-H frame (m)'),
+        _triple('tool_rpy', 'tool orientation in the last D-H frame, roll pitch yaw (rad)'),
+        ParameterSpec('frame_id', 'string', 'world', 'frame of the published pose and markers: '
+                      "a TF frame name, not one of the robot's own links", frame, '`world`',
+                      read_only=True),
+        ParameterSpec('publish_rate', 'double', 10.0,
+                      'periodic republish of joint_states and the pose at rest (Hz, 0.1 to 1000); '
+                      'while commands publish faster, it waits', rate_between(0.1, 1000.0), '10',
+                      read_only=True, dynamic_typing=True),
+        ParameterSpec('marker_rate', 'double', 30.0,
+                      'upper bound on robot_markers publishing (Hz, 0.1 to 100)',
+                      rate_between(0.1, 100.0), '30', read_only=True, dynamic_typing=True),
+        ParameterSpec('show_frames', 'bool', False,
+                      'draw x/y/z axes of every D-H frame in robot_markers (taken on ~/set)',
+                      flag, 'false'),
+        ParameterSpec('show_readout', 'bool', True,
+                      'draw the n, o, a, P readout in robot_markers (taken on ~/set)',
+                      flag, 'true'),
+        ParameterSpec('workspace_samples', 'integer', DEFAULT_SAMPLES,
+                      f'configurations sampled by ~/workspace (1 to {MAX_WORKSPACE_SAMPLES:,})',
+                      count_between(1, MAX_WORKSPACE_SAMPLES), str(DEFAULT_SAMPLES),
+                      dynamic_typing=True),
+        ParameterSpec('max_joint_velocity', 'double or double[]', 0.0,
+                      'joint speed limits (rad/s or m/s, 1e-6 to 1e6): one for all or one per '
+                      'joint; 0 = instantaneous', speed, '0', dynamic_typing=True),
+        ParameterSpec('sim_rate', 'double', 100.0,
+                      'rate of the motion toward targets and along trajectories (Hz, 1 to 1000)',
+                      rate_between(1.0, 1000.0), '100', read_only=True, dynamic_typing=True),
+        ParameterSpec('save_path', 'string', '',
+                      'file ~/save writes (default ~/.ros/dh_robot_sim/<robot_name>.yaml)',
+                      text, '`~/.ros/dh_robot_sim/<robot_name>.yaml`'),
+        ParameterSpec('robot_name', 'string', '',
+                      'name of the saved robot: a file name, not a path (default: the '
+                      "preset's name)", file_name, "the preset's name"),
+    )
+
+
+PARAMETERS = parameter_table()
 PARAMETER_SPECS = {spec.name: spec for spec in PARAMETERS}
 
 
@@ -240,10 +245,10 @@ def parameter_problem(name, value):
     return None if spec is None else spec.problem(value)
 
 
-def parameters_markdown():
-    """Return the README's parameter table (Markdown) made from PARAMETERS."""
+def parameters_markdown(specs=PARAMETERS):
+    """Return the README's parameter table (Markdown) made from ``specs``."""
     rows = ['| name | type | default | meaning |', '| --- | --- | --- | --- |']
-    for spec in PARAMETERS:
+    for spec in specs:
         meaning = spec.description + (' (read-only)' if spec.read_only else '')
         rows.append(f'| `{spec.name}` | {spec.type} | {spec.shown_default} | {meaning} |')
     return '\n'.join(rows) + '\n'
@@ -376,7 +381,7 @@ def saved_parameters(robot_or_parameters):
     return {name: saved[name] for name in ROBOT_PARAMETERS if name in saved}
 
 
-__all__ = ['as_floats', 'parameter_problem', 'PARAMETER_SPECS', 'PARAMETERS',
+__all__ = ['as_floats', 'parameter_problem', 'PARAMETER_SPECS', 'parameter_table', 'PARAMETERS',
            'parameters_markdown', 'ParameterSpec', 'POSE_PARAMETERS', 'ROBOT_PARAMETERS',
            'robot_from_parameters', 'robot_to_parameters', 'saved_parameters',
            'TABLE_PARAMETERS', 'to_radians']

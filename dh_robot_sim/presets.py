@@ -167,16 +167,25 @@ def _write_atomically(text, path):
 
 def preset_source(name):
     """Return the ``# Source:`` of preset ``name``'s file as one line, or '' without one."""
-    lines = []
     with open(os.path.join(preset_directory(), f'{name}.yaml'), encoding='utf-8') as stream:
-        for line in stream:
-            if not line.startswith('#'):
-                break
-            if line.startswith('# Source: ') or (lines and line.startswith('#   ')):
-                lines.append(line[1:].strip().removeprefix('Source: '))
-            elif lines:
-                break
-    return ' '.join(lines)
+        return source_line(stream)
+
+
+def source_line(lines):
+    """
+    Return the ``# Source:`` comment among a file's opening comment ``lines`` as one line.
+
+    The comment is its first line and the lines after it indented by '#   '; '' without one.
+    """
+    found = []
+    for line in lines:
+        if not line.startswith('#'):
+            break
+        if line.startswith('# Source: ') or (found and line.startswith('#   ')):
+            found.append(line[1:].strip().removeprefix('Source: '))
+        elif found:
+            break
+    return ' '.join(found)
 
 
 def save_target(robot_name, preset, save_path):

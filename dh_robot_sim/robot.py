@@ -46,8 +46,10 @@ def _joint_label(index, names):
 
 def _as_float_array(field, values, names):
     """
-    Return the sequence ``values`` as a 1-D float array, or raise ValueError naming the
-    field and joint; ``names`` has one name per value.
+    Return the sequence ``values`` as a 1-D float array (one entry per joint).
+
+    ValueError, naming the field and the joint, for an entry that is not a finite normal
+    number within the magnitude limit; ``names`` has one name per value.
     """
     out = np.empty(len(values))
     for i, value in enumerate(values):

@@ -233,7 +233,7 @@ def test_into_limits_lands_inside_and_turns_revolute_joints_by_whole_turns(value
 
 # ------------------------------------------------------------------------ start table
 def brute_force_nearest(table, robot, target, count, position_only):
-    """Return the table's configurations by the documented distance to ``target``, nearest first."""
+    """Return the table's configurations by the documented distance, nearest first."""
     poses = robot.fk_batch(table.configurations)
     distance = np.sum((poses[:, :3, 3] - target[:3, 3]) ** 2, axis=1)
     if not position_only:

@@ -4,10 +4,12 @@ import math
 import os
 import re
 
-from dh_robot_sim import load_preset, PRESETS
-from dh_robot_sim.parameters import (parameter_problem, PARAMETER_SPECS, PARAMETERS,
-                                     parameters_markdown, robot_from_parameters,
-                                     ROBOT_PARAMETERS, robot_to_parameters, to_radians)
+from dh_robot_sim import load_preset, PRESETS, Robot
+from dh_robot_sim.kinematics import xyz_rpy_to_transform
+from dh_robot_sim.parameters import (parameter_problem, PARAMETER_SPECS, parameter_table,
+                                     PARAMETERS, parameters_markdown, robot_from_parameters,
+                                     ROBOT_PARAMETERS, robot_to_parameters, saved_parameters,
+                                     to_radians)
 from dh_robot_sim.presets import preset_parameters
 import numpy as np
 import pytest
@@ -15,11 +17,19 @@ import pytest
 README = os.path.join(os.path.dirname(__file__), '..', 'README.md')
 
 
+def fresh_problem(name, value):
+    """Return parameter_problem's answer from a table built now, not at import."""
+    return {spec.name: spec for spec in parameter_table()}[name].problem(value)
+
+
 def test_every_default_passes_its_own_check_and_names_are_unique():
     assert len(PARAMETER_SPECS) == len(PARAMETERS)
-    for spec in PARAMETERS:
+    for spec in parameter_table():
         assert spec.problem(spec.default) is None, spec.name
         assert spec.description and spec.type and spec.shown_default
+        # numbers and lists take any type, so [0, 0.43], [] or 2.5 meet the check's words
+        # rather than rclpy's type refusal; strings and flags keep theirs
+        assert spec.dynamic_typing == (spec.type not in ('string', 'bool')), spec.name
 
 
 def test_the_table_holds_every_robot_parameter():
@@ -30,6 +40,7 @@ def test_the_readme_parameter_table_is_the_generated_one():
     with open(README, encoding='utf-8') as stream:
         readme = stream.read()
     assert parameters_markdown() in readme
+    assert parameters_markdown(parameter_table()) == parameters_markdown()
     rows = re.findall(r'^\| `(\w+)` \|', parameters_markdown(), flags=re.MULTILINE)
     assert rows == [spec.name for spec in PARAMETERS]
 
@@ -48,8 +59,9 @@ def test_the_readme_parameter_table_is_the_generated_one():
 ])
 def test_each_check_takes_the_good_and_names_the_bad(name, good, bad, words):
     for value in good:
-        assert parameter_problem(name, value) is None, value
+        assert parameter_problem(name, value) is None and fresh_problem(name, value) is None
     for value in bad:
+        assert fresh_problem(name, value) == parameter_problem(name, value)
         problem = parameter_problem(name, value)
         assert problem is not None and words in problem and name in problem, value
 
@@ -122,8 +134,57 @@ def test_bad_parameter_sets(params, words):
 ])
 def test_every_parameter_is_bounded(name, good, bad, words):
     for value in good:
-        assert parameter_problem(name, value) is None, value
+        assert parameter_problem(name, value) is None and fresh_problem(name, value) is None
     for value in bad:
+        assert fresh_problem(name, value) == parameter_problem(name, value)
         problem = parameter_problem(name, value)
         assert problem is not None and words in problem, (str(value)[:40], problem)
         assert len(problem) < 300  # a 2 MB value is never echoed whole
+
+
+def test_an_unknown_parameter_has_no_problem_here():
+    assert parameter_problem('not_a_parameter', object()) is None
+
+
+def test_the_smallest_normal_number_itself_can_be_saved():
+    assert parameter_problem('d', [2.2250738585072014e-308]) is None
+    assert fresh_problem('d', [2.2250738585072014e-308]) is None
+
+
+def one_slide(**changes):
+    """Return the parameter set of a one-joint slide, with ``changes``."""
+    params = {'joint_types': ['prismatic'], 'joint_names': ['slide'], 'theta': [0],
+              'd': [0.25], 'a': [0], 'alpha': [0], 'joint_min': [0], 'joint_max': [1]}
+    params.update(changes)
+    return params
+
+
+def test_one_name_is_kept_and_no_names_mean_the_default_ones():
+    assert robot_from_parameters(one_slide()).joint_names == ('slide',)
+    assert robot_from_parameters(one_slide(joint_names=[])).joint_names == ('joint1',)
+
+
+def test_saved_numbers_are_all_floats_and_the_words_stay_words():
+    saved = saved_parameters(one_slide(base_xyz=[0, 0, 1]))
+    for name, value in saved.items():
+        if name in ('joint_names', 'joint_types', 'convention'):
+            assert value == one_slide().get(name, value), name
+        else:
+            assert all(type(v) is float for v in value), name
+    assert saved['base_xyz'] == [0.0, 0.0, 1.0] and saved['joint_offset'] == [0.0]
+
+
+def test_to_radians_of_a_set_already_in_radians_changes_no_number():
+    params = one_slide(theta=[0.5], joint_types=['revolute'], joint_min=[-1], joint_max=[1])
+    out = to_radians(params)
+    assert 'angle_unit' not in out and out['theta'] == [0.5] and out['joint_max'] == [1.0]
+
+
+def test_an_angle_too_small_to_save_is_written_as_zero():
+    robot = robot_from_parameters(one_slide(base_rpy=[1e-300, 0.0, 0.0]))
+    tiny = Robot(robot.joint_types, robot.theta, robot.d, robot.a, robot.alpha, robot.lower,
+                 robot.upper, base=xyz_rpy_to_transform([0.0, 0.0, 0.0], [1e-310, 0.0, 0.0]))
+    assert tiny.base[2, 1] != 0.0  # the rotation holds it
+    params = robot_to_parameters(tiny)
+    assert params['base_rpy'] == [0.0, 0.0, 0.0]
+    assert parameter_problem('base_rpy', params['base_rpy']) is None

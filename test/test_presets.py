@@ -6,10 +6,11 @@ import re
 from dh_robot_sim import load_preset, PRESETS, Robot
 from dh_robot_sim.kinematics import xyz_rpy_to_transform
 from dh_robot_sim.parameters import robot_from_parameters, robot_to_parameters
-from dh_robot_sim.presets import (explicit_params_text, EXPLICIT_PRESETS, is_saved_robot,
-                                  parameters_yaml, preset_directory, preset_source,
+from dh_robot_sim.presets import (_write_atomically, explicit_params_text, EXPLICIT_PRESETS,
+                                  is_saved_robot, MAX_FILE_BYTES, parameters_yaml,
+                                  preset_directory, preset_parameters, preset_source,
                                   read_parameter_file, save_header, save_parameters_file,
-                                  save_target, write_parameters_file)
+                                  save_target, source_line, write_parameters_file)
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
@@ -240,3 +241,87 @@ def test_presets_naming_each_other_are_followed_a_few_deep_never_in_a_cycle(tmp_
     with pytest.raises(ValueError, match='more than 8 deep'):
         load_preset(str(chain[0]))
     assert load_preset(str(chain[-4])) == load_preset('scara')
+
+
+def test_the_source_is_its_comment_line_and_the_indented_ones_after_it():
+    assert source_line(['# An arm.\n', '# Source: a book,\n', '#   page 3\n',
+                        '# Limits: the maker\n', '#   manual\n', 'joint_types: []\n']) == \
+        'a book, page 3'
+    assert source_line(['# Source: one line\n', 'a: [1.0]\n', '# Source: not this\n']) == \
+        'one line'
+    assert source_line(['# no source\n', 'a: [1.0]\n']) == ''
+
+
+def puma_text():
+    with open(os.path.join(CONFIG, 'robots', 'puma560.yaml'), encoding='utf-8') as stream:
+        return stream.read()
+
+
+def test_a_file_of_exactly_the_size_limit_is_read_whole(tmp_path):
+    path = tmp_path / 'padded.yaml'
+    text = puma_text()
+    padding = MAX_FILE_BYTES - len(text.encode('utf-8'))
+    # the padding comes first: a file cut short would lose the table's last line
+    path.write_text('#' * (padding - 1) + '\n' + text, encoding='utf-8')
+    assert path.stat().st_size == MAX_FILE_BYTES
+    assert preset_parameters(str(path)) == read_parameter_file(
+        os.path.join(CONFIG, 'robots', 'puma560.yaml'))
+    path.write_text('#' * padding + '\n' + text, encoding='utf-8')
+    with pytest.raises(ValueError, match='padded.yaml'):
+        preset_parameters(str(path))
+
+
+def test_unreadable_and_unknown_presets_are_refused_by_name(tmp_path):
+    latin = tmp_path / 'latin.yaml'
+    latin.write_bytes(b'joint_types: [\xe9]\n')
+    with pytest.raises(ValueError, match=r'latin.yaml: not UTF-8 text$'):
+        preset_parameters(str(latin))
+    listed = tmp_path / 'list.yaml'
+    listed.write_text('- 1.0\n- 2.0\n', encoding='utf-8')
+    with pytest.raises(ValueError, match=r'list.yaml: expected a mapping of D-H parameters'):
+        read_parameter_file(str(listed))
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('joint_types: [spherical]\n', encoding='utf-8')
+    with pytest.raises(ValueError) as error:
+        load_preset(str(bad))
+    assert str(error.value).startswith(f'preset {bad}: ')
+    for value in (5, None, ''):
+        with pytest.raises(ValueError, match=r'^preset: expected a preset name or a file path$'):
+            preset_parameters(value)
+
+
+def test_a_relative_yaml_name_is_a_file_and_a_table_beside_a_preset_wins(
+        tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    own = yaml.safe_load(puma_text())
+    own['preset'] = 'scara'
+    (tmp_path / 'arm.yaml').write_text(yaml.safe_dump(own), encoding='utf-8')
+    assert load_preset('arm.yaml').dof == 6  # its own Puma table, not the 4-joint Cobra
+    (tmp_path / 'pointer.yaml').write_text('preset: scara\n', encoding='utf-8')
+    assert load_preset('pointer.yaml').dof == 4
+
+
+def test_a_failed_write_leaves_no_temporary_file_and_raises_its_own_error(tmp_path):
+    with pytest.raises(UnicodeEncodeError):
+        _write_atomically('theta: [\udc80]\n', str(tmp_path / 'arm.yaml'))
+    assert os.listdir(tmp_path) == []
+
+
+def test_written_files_are_rooted_at_the_node_or_any_node_with_flow_lists(tmp_path):
+    puma = load_preset('puma560')
+    path = write_parameters_file(puma, str(tmp_path / 'puma.yaml'))
+    with open(path, encoding='utf-8') as stream:
+        text = stream.read()
+    assert text.startswith('dh_sim_node:\n  ros__parameters:\n')
+    assert re.search(r'^    theta: \[[^\]\n]+\]$', text, flags=re.MULTILINE)
+    saved = save_parameters_file(robot_to_parameters(puma), str(tmp_path / 'saved.yaml'),
+                                 save_header('puma', puma))
+    with open(saved, encoding='utf-8') as stream:
+        document = yaml.safe_load(stream)
+    assert list(document) == ['/**'] and 'theta' in document['/**']['ros__parameters']
+
+
+def test_a_save_header_says_when_it_was_saved():
+    header = save_header('puma', load_preset('puma560'))
+    assert re.search(r' \d{4}-\d\d-\d\dT\d\d:\d\d:\d\d[+-]\d\d:\d\d\.$',
+                     header.splitlines()[0])

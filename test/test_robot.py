@@ -519,8 +519,8 @@ def test_random_draws_from_the_generator_given_and_without_one():
     robot = load_preset('puma560')
     first = robot.random(np.random.default_rng(5))
     np.testing.assert_array_equal(first, robot.random(np.random.default_rng(5)))
-    np.testing.assert_array_equal(first, np.random.default_rng(5).uniform(robot.lower,
-                                                                           robot.upper))
+    expected = np.random.default_rng(5).uniform(robot.lower, robot.upper)
+    np.testing.assert_array_equal(first, expected)
     unseeded = robot.random()
     assert unseeded.shape == (6,) and np.all((unseeded >= robot.lower)
                                              & (unseeded <= robot.upper))
