@@ -224,7 +224,7 @@ class RobotScene:
                                         (0.3 * self.link_width,) * 3, RAIL_GREY, rail))
         origins = frames[:, :3, 3]
         link_points = np.repeat(origins, 2, axis=0)[1:-1]
-        if robot.dof > 0 and not np.array_equal(tool, frames[-1]):
+        if not np.array_equal(tool, frames[-1]):
             link_points = np.vstack([link_points, origins[-1], tool[:3, 3]])
         specs.append(MarkerSpec('links', 0, 'LINE_LIST', IDENTITY,
                                 (self.link_width,) * 3, LINK_GREY, link_points,

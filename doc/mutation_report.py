@@ -3,13 +3,14 @@ Score mutmut's run of the pure core, and list the survivors not yet explained.
 
     mutmut results --all true > mutants/results.txt && python doc/mutation_report.py
 
-Prints killed and survived per module and the score (killed / (killed + survived)).
+Prints per module the mutants killed (a timeout counts as killed), survived, and untested
+(no test of the selection calls the function), and the score: killed / all three.
 doc/mutants-equivalent.txt lists the survivors judged equivalent: a line
 ``<mutant name>: <why it changes nothing that matters>``, then the change itself, indented,
 one ``- removed`` / ``+ added`` line each. Mutant numbers shift whenever the code does, so
 an entry is matched by its function and its change, not by its number; ``--update``
 rewrites the file with this run's names, keeping every reason whose change survived again.
-Exit code 1 while a survivor is neither killed nor listed there.
+Exit code 1 while a survivor or an untested mutant is not listed there.
 """
 
 import ast
@@ -22,6 +23,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 EQUIVALENT = os.path.join(HERE, 'mutants-equivalent.txt')
 RESULT = re.compile(r'^\s*(dh_robot_sim\.[\w.]+?)\.x\S*: (.+)$')
+MISSED = ('survived', 'no tests')  # 'no tests': no test of the selection calls the function
 MUTANT = re.compile(r'^(?P<module>dh_robot_sim(?:\.\w+)+?)\.(?P<function>x\S+?)__mutmut_'
                     r'(?P<number>\d+)$')
 HEADER = """\
@@ -106,7 +108,7 @@ def update(results, listed, changes, path=EQUIVALENT):
     """Rewrite the equivalents file for this run's survivors; return how many it lists."""
     reasons = {_key(name, change): reason for name, (reason, change) in listed.items()}
     entries = []
-    for name in sorted(n for n, s in results.items() if s == 'survived'):
+    for name in sorted(n for n, s in results.items() if s in MISSED):
         change = changes.get(name)
         reason = reasons.get(_key(name, change)) if change else None
         if reason:
@@ -121,27 +123,28 @@ def main(argv):
     arguments = [a for a in argv if not a.startswith('--')]
     results = read_results(arguments[0] if arguments else os.path.join('mutants', 'results.txt'))
     listed = read_equivalent()
+    missed = [n for n, s in results.items() if s in MISSED]
+    changes = mutant_changes(missed)
     if '--update' in argv:
-        survivors = [n for n, s in results.items() if s == 'survived']
-        update(results, listed, mutant_changes(survivors))
-        listed = read_equivalent()
+        update(results, listed, changes)
+    reasons = {_key(name, change) for name, (_, change) in listed.items()}
+    explained = {n for n in missed if n in changes and _key(n, changes[n]) in reasons}
     by_module = collections.defaultdict(collections.Counter)
     for name, status in results.items():
-        by_module[name.split('.x')[0]][status] += 1
-    print(f"{'module':30} {'killed':>7} {'survived':>9} {'equivalent':>11} {'score':>6}")
-    for module, counts in sorted(by_module.items()):
-        killed, survived = counts['killed'], counts['survived']
-        equivalent = sum(1 for n, s in results.items()
-                         if s == 'survived' and n in listed and n.split('.x')[0] == module)
-        score = killed / (killed + survived) if killed + survived else 1.0
-        print(f'{module:30} {killed:7} {survived:9} {equivalent:11} {score:6.1%}')
-    total = collections.Counter(results.values())
-    print(f"{'all':30} {total['killed']:7} {total['survived']:9} "
-          f"{sum(1 for n in listed if results.get(n) == 'survived'):11} "
-          f"{total['killed'] / max(1, total['killed'] + total['survived']):6.1%}")
-    unexplained = sorted(n for n, s in results.items() if s == 'survived' and n not in listed)
+        module = name.split('.x')[0]
+        by_module[module][status] += 1
+        by_module[module]['explained'] += name in explained
+    print(f"{'module':26} {'killed':>7} {'survived':>9} {'untested':>9} {'equivalent':>11} "
+          f"{'score':>6}")
+    everything = sum(by_module.values(), collections.Counter())
+    for module, counts in sorted(by_module.items()) + [('all', everything)]:
+        killed = counts['killed'] + counts['timeout']
+        total = killed + counts['survived'] + counts['no tests']
+        print(f"{module:26} {killed:7} {counts['survived']:9} {counts['no tests']:9} "
+              f"{counts['explained']:11} {killed / max(1, total):6.1%}")
+    unexplained = sorted(set(missed) - explained)
     for name in unexplained:
-        print(f'unexplained survivor: {name}')
+        print(f'unexplained {results[name]}: {name}')
     return 1 if unexplained else 0
 
 

@@ -3,7 +3,7 @@
 import math
 
 from dh_robot_sim import load_preset, Robot
-from dh_robot_sim.ik import into_limits, MAX_ITERATIONS, solve_ik, StartTable
+from dh_robot_sim.ik import into_limits, MAX_ITERATIONS, RANDOM_STATE, solve_ik, StartTable
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
@@ -331,3 +331,20 @@ def test_into_limits_never_turns_a_prismatic_joint_nor_a_joint_already_inside():
                                               revolute), [0.5, 3.0])
     np.testing.assert_array_equal(into_limits(np.array([0.2, 5.0]), lower, upper, revolute),
                                   [0.2, 5.0 - 2 * math.pi])
+
+
+def test_without_a_generator_the_random_restarts_are_those_of_random_state():
+    robot = load_preset('puma560')
+    # the target is the pose of the third random start: that start is the answer
+    draws = np.random.default_rng(RANDOM_STATE).uniform(robot.lower, robot.upper, (3, 6))
+    target = robot.fk(draws[2])
+    result = solve_ik(robot, target, restarts=3, max_iterations=0)
+    np.testing.assert_array_equal(result.q, draws[2])
+    assert result.success and result.attempts == 4
+
+
+def test_each_step_taken_is_one_iteration():
+    robot = load_preset('puma560')
+    far = robot.fk(np.radians([60, 50, -80, 40, 30, 20]))
+    for steps in (1, 3):
+        assert solve_ik(robot, far, restarts=0, max_iterations=steps).iterations == steps

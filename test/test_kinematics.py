@@ -1,10 +1,11 @@
 """Transforms: the rotation vector (matrix log) against SciPy's, rigid-transform checks."""
 
 import math
+import re
 
-from dh_robot_sim.kinematics import (is_rigid_transform, matrix_to_quaternion, matrix_to_rpy,
-                                     quaternion_to_matrix, rot_x, rot_z, rotation_vector,
-                                     rpy_to_matrix)
+from dh_robot_sim.kinematics import (dh_transform, is_rigid_transform, matrix_to_quaternion,
+                                     matrix_to_rpy, quaternion_to_matrix, rot_x, rot_z,
+                                     rotation_vector, rpy_to_matrix)
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
@@ -153,3 +154,26 @@ def test_the_rotation_vector_of_a_tiny_turn_is_the_turn(angle):
         expected[axis] = angle
         np.testing.assert_allclose(rotation_vector(rotation[:3, :3]), expected, rtol=1e-6,
                                    atol=0.0)
+
+
+def test_an_unknown_convention_is_refused_naming_the_known_ones():
+    with pytest.raises(ValueError, match=re.escape(
+            "convention: unknown D-H convention 'craig', expected one of standard, modified")):
+        dh_transform(0.0, 0.0, 1.0, 0.0, 'craig')
+
+
+@pytest.mark.parametrize('stretch', [1e-7, -1e-7])
+def test_the_quaternion_of_a_nearly_orthonormal_matrix_is_still_unit(stretch):
+    # a pose that passes is_rigid_transform's 1e-6 tolerance may be off by that much
+    rotation = rodrigues(np.array([0.6, 0.0, 0.8]), 1.1) * (1.0 + stretch)
+    assert abs(np.linalg.norm(matrix_to_quaternion(rotation)) - 1.0) < 1e-14
+
+
+@settings(max_examples=200, deadline=None)
+@given(unit_vectors, st.sampled_from([0.0, 1e-9, 1e-7]))
+def test_the_rotation_vector_a_hair_from_180_degrees_about_any_axis(axis, short):
+    rotation = rodrigues(axis, math.pi - short)
+    ours = rotation_vector(rotation)
+    assert np.linalg.norm(ours) == pytest.approx(math.pi - short, abs=1e-9)
+    np.testing.assert_allclose(rodrigues(ours / np.linalg.norm(ours), np.linalg.norm(ours)),
+                               rotation, atol=1e-9)

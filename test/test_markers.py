@@ -2,7 +2,8 @@
 
 from dh_robot_sim import load_preset, PRESETS, Robot
 from dh_robot_sim.kinematics import xyz_rpy_to_transform
-from dh_robot_sim.markers import cone_triangles, MARKER_KINDS, readout_text, RobotScene
+from dh_robot_sim.markers import (cone_triangles, MARKER_KINDS, MarkerSpec, readout_text,
+                                  RobotScene, room_of, world_points)
 import numpy as np
 import pytest
 
@@ -349,3 +350,48 @@ def test_the_gripper_fingers_are_mirror_images_across_the_tool_xz_plane():
     np.testing.assert_allclose(left[:3, :3], np.eye(3), atol=1e-12)
     np.testing.assert_allclose(left[:3, 3], right[:3, 3] * [1.0, -1.0, 1.0], atol=1e-12)
     assert left[1, 3] > 0.0 and left[0, 3] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_a_link_to_the_tool_is_drawn_only_when_there_is_a_tool():
+    plain = load_preset('puma560')
+    links = by_key(RobotScene(plain).markers(plain.home))[('links', 0)]
+    assert len(links.points) == 2 * plain.dof
+    one = Robot(['revolute'], [0.0], [0.0], [0.5], [0.0], [-1.0], [1.0],
+                tool=xyz_rpy_to_transform([0.0, 0.0, 0.2], [0.0, 0.0, 0.0]))
+    links = by_key(RobotScene(one).markers([0.3]))[('links', 0)]
+    frames = one.frames([0.3])
+    np.testing.assert_allclose(links.points, [frames[0][:3, 3], frames[1][:3, 3],
+                                              frames[1][:3, 3], one.fk([0.3])[:3, 3]])
+
+
+def test_world_points_put_a_markers_points_in_the_world():
+    pose = xyz_rpy_to_transform([1.0, -2.0, 0.5], [0.3, -0.2, 1.1])
+    points = np.array([[0.1, 0.2, 0.3], [-1.0, 0.0, 2.0]])
+    spec = MarkerSpec('x', 0, 'LINE_LIST', pose, (1.0, 1.0, 1.0), (1.0, 1.0, 1.0, 1.0), points)
+    np.testing.assert_allclose(world_points(spec), [pose[:3, :3] @ p + pose[:3, 3]
+                                                    for p in points], atol=1e-15)
+
+
+def test_the_room_is_the_box_of_the_room_lines_else_of_everything_padded():
+    robot = offset_robot()
+    scene = RobotScene(robot)
+    specs = scene.markers(robot.home)
+    low, high = room_of(specs)
+    np.testing.assert_allclose(low, scene.room_min, atol=1e-12)
+    np.testing.assert_allclose(high, scene.room_max, atol=1e-12)
+    colour = (1.0, 1.0, 1.0, 1.0)
+    spread = [MarkerSpec('a', 0, 'SPHERE', xyz_rpy_to_transform([0.0, 0.0, 0.0], [0, 0, 0]),
+                         (1, 1, 1), colour),
+              MarkerSpec('b', 0, 'LINE_LIST', np.eye(4), (1, 1, 1), colour,
+                         np.array([[2.0, 1.0, -1.0], [1.0, 3.0, 0.5]]))]
+    low, high = room_of(spread)  # x 0..2, y 0..3, z -1..0.5, padded by 5% of 3 m
+    np.testing.assert_allclose(low, [-0.15, -0.15, -1.15], atol=1e-12)
+    np.testing.assert_allclose(high, [2.15, 3.15, 0.65], atol=1e-12)
+    point = [MarkerSpec('a', 0, 'SPHERE', xyz_rpy_to_transform([1.0, 2.0, 3.0], [0, 0, 0]),
+                        (1, 1, 1), colour)]
+    low, high = room_of(point)  # a single point: padded by 5% of 0.1 m
+    np.testing.assert_allclose(low, [0.995, 1.995, 2.995], atol=1e-12)
+    np.testing.assert_allclose(high, [1.005, 2.005, 3.005], atol=1e-12)
+    low, high = room_of([])
+    np.testing.assert_array_equal(low, -np.ones(3))
+    np.testing.assert_array_equal(high, np.ones(3))

@@ -13,6 +13,7 @@ from dh_robot_sim.parameters import (parameter_problem, PARAMETER_SPECS, paramet
 from dh_robot_sim.presets import preset_parameters
 import numpy as np
 import pytest
+import yaml
 
 README = os.path.join(os.path.dirname(__file__), '..', 'README.md')
 
@@ -188,3 +189,38 @@ def test_an_angle_too_small_to_save_is_written_as_zero():
     params = robot_to_parameters(tiny)
     assert params['base_rpy'] == [0.0, 0.0, 0.0]
     assert parameter_problem('base_rpy', params['base_rpy']) is None
+
+
+def test_every_default_is_the_one_the_readme_shows():
+    # shown defaults that stand for a value the node works out: an empty declaration
+    derived = {'joint1..jointN', 'from preset', "the preset's name",
+               '`~/.ros/dh_robot_sim/<robot_name>.yaml`'}
+    for spec in parameter_table():
+        shown = spec.shown_default
+        if shown in derived:
+            assert spec.default in ([], ''), spec.name
+        elif shown == 'zeros':
+            assert spec.default in ([], [0.0, 0.0, 0.0]), spec.name
+        else:
+            assert spec.default == yaml.safe_load(shown.strip('`')), spec.name
+            assert type(spec.default) is type(yaml.safe_load(shown.strip('`'))) or \
+                isinstance(spec.default, float), spec.name
+
+
+def test_a_pose_triple_is_zeros_when_empty_and_three_finite_numbers_otherwise():
+    robot = robot_from_parameters(one_slide(base_xyz=[], tool_rpy=None))
+    np.testing.assert_array_equal(robot.base, np.eye(4))
+    np.testing.assert_array_equal(robot.tool, np.eye(4))
+    for value in ([1.0], [1.0, 2.0], 'abc', [[1.0, 2.0, 3.0]]):
+        with pytest.raises(ValueError, match=r'^base_xyz: expected three numbers, got '):
+            robot_from_parameters(one_slide(base_xyz=value))
+    with pytest.raises(ValueError, match=r'^tool_rpy: contains NaN or inf$'):
+        robot_from_parameters(one_slide(tool_rpy=[0.0, math.inf, 0.0]))
+
+
+@pytest.mark.parametrize('name, value', [
+    ('robot_name', 5), ('robot_name', 'a/b'), ('frame_id', '1st'), ('frame_id', 7),
+    ('save_path', 3), ('preset', None), ('theta', 'abc'), ('publish_rate', 0.0),
+    ('workspace_samples', 0), ('show_frames', 1), ('joint_names', [1])])
+def test_every_refusal_begins_with_the_parameter_it_refuses(name, value):
+    assert fresh_problem(name, value).startswith(f'{name} ')

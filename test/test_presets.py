@@ -10,7 +10,8 @@ from dh_robot_sim.presets import (_write_atomically, explicit_params_text, EXPLI
                                   is_saved_robot, MAX_FILE_BYTES, parameters_yaml,
                                   preset_directory, preset_parameters, preset_source,
                                   read_parameter_file, save_header, save_parameters_file,
-                                  save_target, source_line, write_parameters_file)
+                                  save_target, source_line, write_explicit_params_files,
+                                  write_parameters_file)
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
@@ -259,7 +260,7 @@ def puma_text():
 
 def test_a_file_of_exactly_the_size_limit_is_read_whole(tmp_path):
     path = tmp_path / 'padded.yaml'
-    text = puma_text()
+    text = puma_text().rstrip('\n')  # ends in ']': a byte short is a broken table
     padding = MAX_FILE_BYTES - len(text.encode('utf-8'))
     # the padding comes first: a file cut short would lose the table's last line
     path.write_text('#' * (padding - 1) + '\n' + text, encoding='utf-8')
@@ -325,3 +326,11 @@ def test_a_save_header_says_when_it_was_saved():
     header = save_header('puma', load_preset('puma560'))
     assert re.search(r' \d{4}-\d\d-\d\dT\d\d:\d\d:\d\d[+-]\d\d:\d\d\.$',
                      header.splitlines()[0])
+
+
+def test_the_explicit_params_files_are_written_as_committed(tmp_path):
+    write_explicit_params_files(str(tmp_path))
+    assert sorted(os.listdir(tmp_path)) == sorted(f'{n}.yaml' for n in EXPLICIT_PRESETS)
+    for name in EXPLICIT_PRESETS:
+        with open(os.path.join(CONFIG, f'{name}.yaml'), encoding='utf-8') as stream:
+            assert (tmp_path / f'{name}.yaml').read_text(encoding='utf-8') == stream.read()

@@ -463,8 +463,8 @@ def test_repeated_names_are_those_named_more_than_once(names):
 
 @pytest.mark.parametrize('convention', ['standard', 'modified'])
 def test_unit_lengths_and_untwisted_links_take_no_shortcut(convention):
-    # a = 1, d = 1 and alpha = 0 exactly are the values a fast path might mistake for "none"
-    robot = Robot(['revolute', 'prismatic', 'revolute'], [0.0, 0.3, 0.0], [1.0, 0.5, 1.0],
+    # a = 1, d = 1, theta = 1 and alpha = 0 exactly: values a fast path might take for none
+    robot = Robot(['revolute', 'prismatic', 'revolute'], [0.0, 1.0, 0.0], [1.0, 0.5, 1.0],
                   [1.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-3.0, 0.0, -3.0], [3.0, 2.0, 3.0],
                   convention=convention)
     q = np.array([0.4, 1.0, -0.7])
@@ -524,3 +524,22 @@ def test_random_draws_from_the_generator_given_and_without_one():
     unseeded = robot.random()
     assert unseeded.shape == (6,) and np.all((unseeded >= robot.lower)
                                              & (unseeded <= robot.upper))
+
+
+def test_offsets_of_one_everywhere_are_still_added():
+    plain = load_preset('stanford')
+    ones = np.ones(plain.dof)
+    robot = Robot(plain.joint_types, plain.theta + 1.0 * plain.is_revolute,
+                  plain.d + 1.0 * ~plain.is_revolute, plain.a, plain.alpha, plain.lower,
+                  plain.upper, joint_offset=ones)
+    q = plain.random(np.random.default_rng(12))
+    np.testing.assert_allclose(robot.fk(q), plain.fk(q + ones), atol=1e-12)
+    np.testing.assert_allclose(robot.fk_batch(q[None])[0], plain.fk(q + ones), atol=1e-12)
+
+
+def test_pose_and_jacobian_are_fk_and_the_jacobian():
+    robot = load_preset('gen3')
+    q = robot.random(np.random.default_rng(13))
+    pose, jacobian = robot.pose_and_jacobian(q)
+    np.testing.assert_allclose(pose, robot.fk(q), atol=1e-12)
+    np.testing.assert_allclose(jacobian, robot.jacobian(q), atol=1e-12)
