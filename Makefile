@@ -76,8 +76,9 @@ params: $(STAMP)
 	source $(VENV)/bin/activate && python doc/generate.py
 
 # Mutation testing of the pure core with the fast non-ROS tests (setup.cfg [mutmut]); about
-# half an hour on two cores, so not in CI. The report scores each module and fails while a
-# survivor is neither killed nor explained in doc/mutants-equivalent.txt.
+# 40 minutes on two cores, so not in CI. The report scores each module and fails while a
+# survivor is neither killed nor explained in doc/mutants-equivalent.txt (entries match by
+# function and change; `python doc/mutation_report.py --update` renames them for a new run).
 mutants: $(STAMP)
 	source $(VENV)/bin/activate && python -m pip install --quiet -r requirements/mutants.txt
 	rm -rf mutants

@@ -192,6 +192,7 @@ def test_a_small_excess_is_reported_on_its_side():
     (['joint1', 'joint2', 'joint1'], [0.0, 0.0, 0.0], 'joint named more than once: joint1'),
     (['joint1', 'joint2'], [0.1, math.nan], "'joint2' is nan: commands must be finite"),
     ([], [0.1, math.inf], 'position 1 is inf: commands must be finite'),
+    (['joint1'], [0.1, math.nan], 'position 1 is nan: commands must be finite'),
 ])
 def test_a_refusal_names_exactly_the_joint_at_fault(names, positions, reason):
     puma = load_preset('puma560')

@@ -354,7 +354,8 @@ def test_the_gripper_fingers_are_mirror_images_across_the_tool_xz_plane():
 
 def test_a_link_to_the_tool_is_drawn_only_when_there_is_a_tool():
     plain = load_preset('puma560')
-    links = by_key(RobotScene(plain).markers(plain.home))[('links', 0)]
+    q = plain.random(np.random.default_rng(14))  # at home its last two frames coincide
+    links = by_key(RobotScene(plain).markers(q))[('links', 0)]
     assert len(links.points) == 2 * plain.dof
     one = Robot(['revolute'], [0.0], [0.0], [0.5], [0.0], [-1.0], [1.0],
                 tool=xyz_rpy_to_transform([0.0, 0.0, 0.2], [0.0, 0.0, 0.0]))

@@ -76,8 +76,9 @@ def test_read_only_parameters_are_the_timers_and_the_frame():
 def test_robot_to_parameters_rebuilds_every_preset(name):
     robot = load_preset(name)
     again = robot_from_parameters(robot_to_parameters(robot))
-    assert again.joint_names == robot.joint_names
-    for field in ('theta', 'd', 'a', 'alpha', 'lower', 'upper'):
+    assert again.joint_names == robot.joint_names and again.joint_types == robot.joint_types
+    assert again.convention == robot.convention
+    for field in ('theta', 'd', 'a', 'alpha', 'lower', 'upper', 'joint_offset'):
         np.testing.assert_array_equal(getattr(again, field), getattr(robot, field))
     np.testing.assert_allclose(again.base, robot.base, atol=1e-15)
     np.testing.assert_allclose(again.tool, robot.tool, atol=1e-15)
@@ -211,7 +212,7 @@ def test_a_pose_triple_is_zeros_when_empty_and_three_finite_numbers_otherwise():
     robot = robot_from_parameters(one_slide(base_xyz=[], tool_rpy=None))
     np.testing.assert_array_equal(robot.base, np.eye(4))
     np.testing.assert_array_equal(robot.tool, np.eye(4))
-    for value in ([1.0], [1.0, 2.0], 'abc', [[1.0, 2.0, 3.0]]):
+    for value in ([1.0], [1.0, 2.0], 'abc', [[1.0, 2.0, 3.0]], ['x', 'y', 'z'], [1.0, None, 2.0]):
         with pytest.raises(ValueError, match=r'^base_xyz: expected three numbers, got '):
             robot_from_parameters(one_slide(base_xyz=value))
     with pytest.raises(ValueError, match=r'^tool_rpy: contains NaN or inf$'):
