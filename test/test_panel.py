@@ -173,13 +173,16 @@ def test_typing_into_a_box_moves_that_joint_and_past_a_limit_ends_at_it(session)
 
 def test_random_and_home_move_the_robot_and_the_controls_and_readout_follow(session):
     page = session.page
-    for button, check in (('Random', lambda q: np.any(q != 0.0)),
-                          ('Home', lambda q: np.all(q == PUMA.home))):
+    for button, check in (('Random', lambda q, before: not np.array_equal(q, before)),
+                          ('Home', lambda q, before: np.all(q == PUMA.home))):
+        # the node is shared: the state before the click is whatever the last test left
+        before = np.array(list(session.state().values()))
         page.get_by_role('button', name=button, exact=True).click()
-        assert wait_until(lambda: check(np.array(list(session.state().values()))),
+        assert wait_until(lambda: check(np.array(list(session.state().values())), before),
                           probe=session.probe), button
         q = session.state()
-        assert wait_until(lambda: all(abs(shown_value(page, n) - math.degrees(q[n])) < 0.01
+        # a slider shows its value to its step, 0.1 degree: within half a step
+        assert wait_until(lambda: all(abs(shown_value(page, n) - math.degrees(q[n])) <= 0.05001
                                       for n in PUMA.joint_names)), (
             button, [shown_value(page, n) for n in PUMA.joint_names],
             [math.degrees(q[n]) for n in PUMA.joint_names])
