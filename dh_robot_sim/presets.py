@@ -175,7 +175,8 @@ def source_line(lines):
     """
     Return the ``# Source:`` comment among a file's opening comment ``lines`` as one line.
 
-    The comment is its first line and the lines after it indented by '#   '; '' without one.
+    It is the line that begins '# Source: ' and the lines after it that begin '#   ';
+    '' when there is none before the first line that is not a comment.
     """
     found = []
     for line in lines:

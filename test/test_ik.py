@@ -4,6 +4,7 @@ import math
 
 from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.ik import into_limits, MAX_ITERATIONS, RANDOM_STATE, solve_ik, StartTable
+from dh_robot_sim.kinematics import translation
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
@@ -288,8 +289,7 @@ def test_iterations_and_attempts_are_counted():
     reached = solve_ik(robot, target, restarts=0)
     assert reached.success and reached.attempts == 1
     assert 2 <= reached.iterations <= MAX_ITERATIONS
-    far = np.eye(4)
-    far[:3, 3] = (3.0, 0.0, 0.0)
+    far = translation(3.0, 0.0, 0.0)  # beyond the Puma's reach
     missed = solve_ik(robot, far, restarts=2)
     assert not missed.success and missed.attempts == 3
     assert 3 <= missed.iterations <= 3 * MAX_ITERATIONS
@@ -310,8 +310,7 @@ def test_a_stretched_arm_pointed_at_a_target_beyond_reach_gives_up_where_it_is()
 
 def test_random_restarts_are_the_same_each_time_and_drawn_from_the_generator_given():
     robot = load_preset('puma560')
-    far = np.eye(4)
-    far[:3, 3] = (3.0, 0.0, 0.0)
+    far = translation(3.0, 0.0, 0.0)  # beyond the Puma's reach
     # no iterations: the answer is the best of the starts themselves, home then random ones
     first = solve_ik(robot, far, restarts=6, max_iterations=0)
     np.testing.assert_array_equal(first.q, solve_ik(robot, far, restarts=6, max_iterations=0).q)

@@ -60,11 +60,15 @@ def rodrigues(axis, angle):
     return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * k @ k
 
 
+def exact_quaternion(axis, angle):
+    """Return (x, y, z, w) of ``angle`` about the unit ``axis``, straight from the definition."""
+    return np.append(math.sin(0.5 * angle) * np.asarray(axis), math.cos(0.5 * angle))
+
+
 @settings(max_examples=300, deadline=None)
 @given(unit_vectors, st.floats(-math.pi, math.pi), st.floats(1e-3, 1e3))
 def test_quaternion_to_matrix_is_rodrigues_at_any_scale(axis, angle, scale):
-    half = 0.5 * angle
-    quaternion = scale * np.append(math.sin(half) * axis, math.cos(half))  # x, y, z, w
+    quaternion = scale * exact_quaternion(axis, angle)
     np.testing.assert_allclose(quaternion_to_matrix(quaternion), rodrigues(axis, angle),
                                atol=1e-12)
     np.testing.assert_allclose(quaternion_to_matrix(-quaternion), rodrigues(axis, angle),
@@ -116,11 +120,6 @@ def test_rpy_at_the_gimbal_lock_gives_the_same_rotation_with_roll_zero(pitch, ro
     recovered = matrix_to_rpy(rotation)
     assert recovered[0] == 0.0 and recovered[1] == pytest.approx(pitch, abs=1e-12)
     np.testing.assert_allclose(rpy_to_matrix(*recovered), rotation, atol=1e-12)
-
-
-def exact_quaternion(axis, angle):
-    """Return (x, y, z, w) of ``angle`` about the unit ``axis``, straight from the definition."""
-    return np.append(math.sin(0.5 * angle) * np.asarray(axis), math.cos(0.5 * angle))
 
 
 @settings(max_examples=300, deadline=None)

@@ -153,39 +153,32 @@ def test_the_smallest_normal_number_itself_can_be_saved():
     assert fresh_problem('d', [2.2250738585072014e-308]) is None
 
 
-def one_slide(**changes):
-    """Return the parameter set of a one-joint slide, with ``changes``."""
-    params = {'joint_types': ['prismatic'], 'joint_names': ['slide'], 'theta': [0],
-              'd': [0.25], 'a': [0], 'alpha': [0], 'joint_min': [0], 'joint_max': [1]}
-    params.update(changes)
-    return params
-
-
 def test_one_name_is_kept_and_no_names_mean_the_default_ones():
-    assert robot_from_parameters(one_slide()).joint_names == ('slide',)
-    assert robot_from_parameters(one_slide(joint_names=[])).joint_names == ('joint1',)
+    assert robot_from_parameters({**ONE_JOINT, 'joint_names': ['shoulder']}).joint_names == (
+        'shoulder',)
+    assert robot_from_parameters({**ONE_JOINT, 'joint_names': []}).joint_names == ('joint1',)
 
 
 def test_saved_numbers_are_all_floats_and_the_words_stay_words():
-    saved = saved_parameters(one_slide(base_xyz=[0, 0, 1]))
+    given = {**ONE_JOINT, 'joint_names': ['shoulder'], 'theta': [0], 'joint_max': [1],
+             'base_xyz': [0, 0, 1]}
+    saved = saved_parameters(given)
     for name, value in saved.items():
         if name in ('joint_names', 'joint_types', 'convention'):
-            assert value == one_slide().get(name, value), name
+            assert value == given.get(name, value), name
         else:
             assert all(type(v) is float for v in value), name
     assert saved['base_xyz'] == [0.0, 0.0, 1.0] and saved['joint_offset'] == [0.0]
 
 
 def test_to_radians_of_a_set_already_in_radians_changes_no_number():
-    params = one_slide(theta=[0.5], joint_types=['revolute'], joint_min=[-1], joint_max=[1])
-    out = to_radians(params)
+    out = to_radians({**ONE_JOINT, 'theta': [0.5], 'joint_min': [-1], 'joint_max': [1]})
     assert 'angle_unit' not in out and out['theta'] == [0.5] and out['joint_max'] == [1.0]
 
 
 def test_an_angle_too_small_to_save_is_written_as_zero():
-    robot = robot_from_parameters(one_slide(base_rpy=[1e-300, 0.0, 0.0]))
-    tiny = Robot(robot.joint_types, robot.theta, robot.d, robot.a, robot.alpha, robot.lower,
-                 robot.upper, base=xyz_rpy_to_transform([0.0, 0.0, 0.0], [1e-310, 0.0, 0.0]))
+    tiny = Robot(['revolute'], [0.0], [0.0], [0.0], [0.0], [-1.0], [1.0],
+                 base=xyz_rpy_to_transform([0.0, 0.0, 0.0], [1e-310, 0.0, 0.0]))
     assert tiny.base[2, 1] != 0.0  # the rotation holds it
     params = robot_to_parameters(tiny)
     assert params['base_rpy'] == [0.0, 0.0, 0.0]
@@ -209,14 +202,14 @@ def test_every_default_is_the_one_the_readme_shows():
 
 
 def test_a_pose_triple_is_zeros_when_empty_and_three_finite_numbers_otherwise():
-    robot = robot_from_parameters(one_slide(base_xyz=[], tool_rpy=None))
+    robot = robot_from_parameters({**ONE_JOINT, 'base_xyz': [], 'tool_rpy': None})
     np.testing.assert_array_equal(robot.base, np.eye(4))
     np.testing.assert_array_equal(robot.tool, np.eye(4))
     for value in ([1.0], [1.0, 2.0], 'abc', [[1.0, 2.0, 3.0]], ['x', 'y', 'z'], [1.0, None, 2.0]):
         with pytest.raises(ValueError, match=r'^base_xyz: expected three numbers, got '):
-            robot_from_parameters(one_slide(base_xyz=value))
+            robot_from_parameters({**ONE_JOINT, 'base_xyz': value})
     with pytest.raises(ValueError, match=r'^tool_rpy: contains NaN or inf$'):
-        robot_from_parameters(one_slide(tool_rpy=[0.0, math.inf, 0.0]))
+        robot_from_parameters({**ONE_JOINT, 'tool_rpy': [0.0, math.inf, 0.0]})
 
 
 @pytest.mark.parametrize('name, value', [

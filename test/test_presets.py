@@ -254,7 +254,7 @@ def test_the_source_is_its_comment_line_and_the_indented_ones_after_it():
 
 
 def puma_text():
-    with open(os.path.join(CONFIG, 'robots', 'puma560.yaml'), encoding='utf-8') as stream:
+    with open(os.path.join(preset_directory(), 'puma560.yaml'), encoding='utf-8') as stream:
         return stream.read()
 
 
@@ -266,7 +266,7 @@ def test_a_file_of_exactly_the_size_limit_is_read_whole(tmp_path):
     path.write_text('#' * (padding - 1) + '\n' + text, encoding='utf-8')
     assert path.stat().st_size == MAX_FILE_BYTES
     assert preset_parameters(str(path)) == read_parameter_file(
-        os.path.join(CONFIG, 'robots', 'puma560.yaml'))
+        os.path.join(preset_directory(), 'puma560.yaml'))
     path.write_text('#' * padding + '\n' + text, encoding='utf-8')
     with pytest.raises(ValueError, match='padded.yaml'):
         preset_parameters(str(path))
