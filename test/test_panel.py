@@ -171,6 +171,26 @@ def test_typing_into_a_box_moves_that_joint_and_past_a_limit_ends_at_it(session)
     assert wait_until(lambda: abs(shown_value(page, 'joint1') - math.degrees(upper)) < 0.01)
 
 
+def test_typing_at_a_persons_pace_into_the_box_of_a_moving_joint_keeps_what_is_typed(session):
+    # With a speed limit the joint moves toward each keystroke's number for seconds (-4, then
+    # -45); the box must keep what the person types, not take the moving joint's values.
+    page, probe = session.page, session.probe
+    probe.command_and_wait(['joint3'], [math.radians(40)])  # far from -4: still moving
+    assert all(result.successful for result in probe.set_parameters(max_joint_velocity=0.2))
+    try:
+        box = number_box(page, 'joint3')
+        box.click()
+        box.press('Control+A')
+        box.type('-45', delay=400)
+        box.press('Enter')
+        assert wait_until(lambda: abs(session.state()['joint3'] - math.radians(-45)) < 1e-6,
+                          probe=probe), (math.degrees(session.state()['joint3']),
+                                         box.input_value())
+        assert wait_until(lambda: shown_value(page, 'joint3') == -45.0), box.input_value()
+    finally:
+        assert all(result.successful for result in probe.set_parameters(max_joint_velocity=0.0))
+
+
 def test_random_and_home_move_the_robot_and_the_controls_and_readout_follow(session):
     page = session.page
     for button, check in (('Random', lambda q, before: not np.array_equal(q, before)),

@@ -47,6 +47,7 @@ from ..viewer import MarkerViewer
 PANEL_NAME = 'dh_sim_panel'
 FOLLOW_RATE = 30.0  # Hz: controls, readout and gizmo follow the robot at most this often
 DRAG_PAUSE = 0.5  # s without a drag update after which the gizmo follows the tool again
+EDIT_PAUSE = 1.0  # s after a person's last edit of a joint before its control follows again
 LOOPBACK = ('127.0.0.1', 'localhost', '::1')
 SERVICES = ('home', 'random', 'set', 'workspace', 'save')
 _CONVENTIONS = ('standard', 'modified')
@@ -69,6 +70,8 @@ class PanelNode(Node):
         self._controls = []
         self._state = None
         self._shown_state = None
+        self._loop = server.get_event_loop()
+        self._edited_at = {}  # joint name: monotonic s of a person's last edit; viser's loop only
         self._pose = None
         self._manipulability = None
         self._pending_target = None
@@ -221,14 +224,11 @@ class PanelNode(Node):
         """Move the controls, readout and gizmo to the latest state: FOLLOW_RATE at most."""
         self._take_streams()
         state = self._state
-        if state is not None and state is not self._shown_state:
+        if state is not None and (state is not self._shown_state or self._edited_at):
             self._shown_state = state
-            values = dict(zip(state.name, state.position))
-            for control, slider in zip(self._controls, self._sliders):
-                if control.name in values:
-                    shown = round(control.shown(values[control.name]), 6)
-                    if slider.value != shown:
-                        slider.value = shown
+            self._loop.call_soon_threadsafe(self._show_joints,
+                                            list(zip(self._controls, self._sliders)),
+                                            dict(zip(state.name, state.position)))
         pose = self._pose
         if pose is not None:
             transform = pose_to_matrix(pose.pose)
@@ -241,6 +241,24 @@ class PanelNode(Node):
         if self._pending_target is not None:
             self.targets.publish(self._pending_target)
             self._pending_target = None
+
+    def _show_joints(self, controls, values):
+        """
+        Move each control to its joint's value, except those a person edited just now.
+
+        Runs on viser's loop, where a person's edit is taken (see _joint_edited), so the two
+        never interleave; a joint stays as the person left it for EDIT_PAUSE, so that the
+        robot moving toward their first keystroke never rewrites the box they are typing in.
+        """
+        now = time.monotonic()
+        for name, edited_at in list(self._edited_at.items()):
+            if now - edited_at >= EDIT_PAUSE:
+                del self._edited_at[name]
+        for control, slider in controls:
+            if control.name in values and control.name not in self._edited_at:
+                shown = round(control.shown(values[control.name]), 6)
+                if slider.value != shown:
+                    slider.value = shown
 
     def _on_gizmo(self, event):
         """Ask the IK for the tool position the person dragged the gizmo to (the latest wins)."""
@@ -334,9 +352,12 @@ class PanelNode(Node):
         self._read_table()
 
     def _joint_edited(self, control, slider):
-        def edited(event):
+        # A coroutine: viser awaits it on its loop right after taking the person's number,
+        # before _show_joints can run there and write the robot's value over it.
+        async def edited(event):
             if event.client is None:  # the panel following joint_states: never echoed
                 return
+            self._edited_at[control.name] = time.monotonic()
             value = control.taken(slider.value)
             self.hand(lambda: self.commands.publish(
                 JointState(name=[control.name], position=[value])))
