@@ -56,7 +56,7 @@ def test_bad_input_is_one_line_and_exit_2(args, words):
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and words in lines[0], result.stderr
-    assert 'Traceback' not in result.stderr
+    assert 'Traceback' not in result.stderr, result.stderr[-3000:]
 
 
 def test_list_prints_every_preset_with_joints_types_convention_and_source():

@@ -30,7 +30,7 @@ def test_commanded_over_dds_then_sigint_exits_0(simulators, context):
         probe.close()
     code, err = simulator.stop(signal.SIGINT)
     assert code == 0, err
-    assert 'Traceback' not in err
+    assert 'Traceback' not in err, err[-3000:]
 
 
 def test_two_namespaced_robots_do_not_interfere_and_sigterm_exits_0(simulators, context):
@@ -63,7 +63,7 @@ def test_two_namespaced_robots_do_not_interfere_and_sigterm_exits_0(simulators, 
     for simulator in (arm1, arm2):
         code, err = simulator.stop(signal.SIGTERM)
         assert code == 0, err
-        assert 'Traceback' not in err
+        assert 'Traceback' not in err, err[-3000:]
 
 
 @pytest.mark.parametrize('ros_args, words', [
@@ -92,7 +92,7 @@ def test_bad_startup_table_one_error_line_exit_1(ros_args, words):
     assert '[ERROR]' in lines[0] and len(lines[0]) < 500
     for word in words:
         assert word in lines[0]
-    assert 'Traceback' not in result.stdout + result.stderr
+    assert 'Traceback' not in result.stdout + result.stderr, result.stderr[-3000:]
 
 
 def test_integers_from_the_command_line_are_accepted(simulators, context):
@@ -131,7 +131,7 @@ def test_arguments_rcl_cannot_parse_give_no_traceback_and_exit_1():
     result = subprocess.run([executable('dh_sim_node'), '--ros-args', '-p', 'frame_id:='],
                             capture_output=True, text=True, timeout=30)
     assert result.returncode == 1
-    assert 'Traceback' not in result.stdout + result.stderr
+    assert 'Traceback' not in result.stdout + result.stderr, result.stderr[-3000:]
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     # rcl logs its own line first; ours says what could not be parsed
     assert len(lines) <= 2 and 'bad command-line arguments' in lines[-1]
@@ -158,4 +158,4 @@ def test_commands_flow_during_a_dense_workspace_and_sigterm_ends_it_exit_0(
         probe.close()
     code, err = simulator.stop(signal.SIGTERM)
     assert code == 0, err
-    assert 'Traceback' not in err and 'Error' not in err
+    assert 'Traceback' not in err and 'Error' not in err, err[-3000:]

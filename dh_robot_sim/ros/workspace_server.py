@@ -59,8 +59,9 @@ class WorkspaceServer:
             self._executor.spin()
         except (ExternalShutdownException, WorkspaceStopped):
             pass
-        except Exception:  # noqa: B902 - a handle destroyed under a stopping thread
-            if not self._stop.is_set():
+        except Exception:  # noqa: B902 - a handle destroyed under a stopping thread, or
+            # rcl's own error when a signal ends the context between a wake and the next wait
+            if not self._stop.is_set() and self._helper.context.ok():
                 raise
 
     def clear(self, frame_id):
