@@ -258,7 +258,10 @@ class PanelNode(Node):
             if control.name in values and control.name not in self._edited_at:
                 shown = round(control.shown(values[control.name]), 6)
                 if slider.value != shown:
-                    slider.value = shown
+                    try:
+                        slider.value = shown
+                    except RuntimeError:  # removed since: another robot's controls follow
+                        return
 
     def _on_gizmo(self, event):
         """Ask the IK for the tool position the person dragged the gizmo to (the latest wins)."""
