@@ -29,6 +29,8 @@ _DAMPING_MAX = 1e8
 _TWO_PI = 2.0 * math.pi
 _STALL_WINDOW = 5
 _STALL_RATIO = 0.5
+_POLISH_COST = 1e-12  # squared residual (1 um, 1 urad) under which a stalled descent is polished
+_POLISH_STEPS = 3
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -119,8 +121,9 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
     ``max_iterations``: per attempt. ``restarts``: further attempts, first from the next
     nearest starts, then from configurations drawn from ``rng`` (default: a Generator
     started from RANDOM_STATE, so the same call gives the same answer).
-    ``time_budget``: seconds of search at most (None: no limit); once spent, the result
-    is the best configuration found so far, with its residuals.
+    ``time_budget``: seconds of the calling thread's CPU time for the search at most
+    (None: no limit), so a busy machine delays the answer but does not change it; once
+    spent, the result is the best configuration found so far, with its residuals.
     ValueError for a target that is not a rigid transform.
     """
     target = np.asarray(target, dtype=float)
@@ -140,7 +143,7 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
     # smaller of the two systems.
     wide = robot.dof > rows
     identity = np.eye(rows if wide else robot.dof)
-    deadline = math.inf if time_budget is None else time.monotonic() + time_budget
+    deadline = math.inf if time_budget is None else time.thread_time() + time_budget
 
     def residual(transform):
         error = np.empty(rows)
@@ -148,6 +151,13 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
         if not position_only:
             error[3:] = rotation_vector(target_rotation @ transform[:3, :3].T)
         return error
+
+    def tried(step):
+        """Return (q, transform, jacobian, error, cost) of q + step, put into the limits."""
+        trial = into_limits(q + step, lower, upper, revolute)
+        trial_transform, trial_jacobian = robot._pose_and_jacobian(trial.tolist())
+        trial_error = residual(trial_transform)
+        return trial, trial_transform, trial_jacobian, trial_error, trial_error @ trial_error
 
     def converged(error):
         return error[:3] @ error[:3] <= tolerance ** 2 and (
@@ -172,7 +182,7 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
             costs.append(cost)
             if len(costs) > _STALL_WINDOW and cost > _STALL_RATIO * costs[-1 - _STALL_WINDOW]:
                 break  # a local minimum, most often against a limit: start elsewhere
-            if time.monotonic() > deadline:
+            if time.thread_time() > deadline:
                 break
             iterations += 1
             j = jacobian[:rows]
@@ -180,19 +190,26 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
                 step = j.T @ np.linalg.solve(j @ j.T + damping * identity, error)
             else:
                 step = np.linalg.solve(j.T @ j + damping * identity, j.T @ error)
-            trial = into_limits(q + step, lower, upper, revolute)
-            trial_transform, trial_jacobian = robot._pose_and_jacobian(trial.tolist())
-            trial_error = residual(trial_transform)
-            trial_cost = trial_error @ trial_error
-            if trial_cost < cost:
-                q, transform, jacobian, error, cost = (trial, trial_transform, trial_jacobian,
-                                                       trial_error, trial_cost)
+            trial = tried(step)
+            if trial[4] < cost:
+                q, transform, jacobian, error, cost = trial
                 damping = max(damping * 0.1, _DAMPING_MIN)
             else:  # a stuck descent ends at the stall test above
                 damping = min(damping * 10.0, _DAMPING_MAX)
+        # Beside a singularity (a wrist almost straight) the damping holds back a direction the
+        # Jacobian barely sees, and the descent stalls nanometres short: Gauss-Newton steps
+        # (undamped least squares) finish it.
+        for _ in range(_POLISH_STEPS if cost < _POLISH_COST else 0):
+            if converged(error) or time.thread_time() > deadline:
+                break
+            iterations += 1
+            trial = tried(np.linalg.lstsq(jacobian[:rows], error, rcond=None)[0])
+            if trial[4] >= cost:
+                break
+            q, transform, jacobian, error, cost = trial
         if best is None or cost < best[1]:
             best = (q, cost, transform)
-        if converged(error) or time.monotonic() > deadline:
+        if converged(error) or time.thread_time() > deadline:
             break
     q, _, transform = best
     position_error = float(np.linalg.norm(target_position - transform[:3, 3]))

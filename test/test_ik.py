@@ -3,7 +3,8 @@
 import math
 
 from dh_robot_sim import load_preset, Robot
-from dh_robot_sim.ik import into_limits, MAX_ITERATIONS, RANDOM_STATE, solve_ik, StartTable
+from dh_robot_sim.ik import (into_limits, MAX_ITERATIONS, RANDOM_STATE, solve_ik, StartTable,
+                             TOLERANCE)
 from dh_robot_sim.kinematics import translation
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -159,6 +160,19 @@ def test_a_spent_time_budget_answers_with_the_best_configuration_so_far():
     assert generous.iterations == unbounded.iterations > 0
     np.testing.assert_array_equal(generous.q, unbounded.q)
     assert unbounded.position_error < spent.position_error
+
+
+def test_a_pose_beside_the_wrist_singularity_is_reached_exactly():
+    # joint 5 at 2e-7 rad: joints 4 and 6 almost aligned. Found by the node's target fuzz:
+    # the damped descent stalled 5e-9 m short in every attempt, and the node refused the
+    # pose as unreachable; Gauss-Newton steps finish it.
+    puma = load_preset('puma560')
+    q = np.array([0.6981317007977318, 0.39269908169872414, -2.748893571891069,
+                  0.5235987755982988, 2.0805946e-07, 0.0])
+    result = puma.ik(puma.fk(q), q0=puma.home)
+    assert result.success, result
+    position_error, orientation_error = pose_errors(puma, result.q, puma.fk(q))
+    assert position_error <= TOLERANCE and orientation_error <= TOLERANCE
 
 
 def test_a_wide_arm_reaches_a_reachable_pose_exactly():
