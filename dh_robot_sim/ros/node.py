@@ -43,7 +43,7 @@ from ..urdf import robot_to_urdf, root_link_problem
 
 NODE_NAME = 'dh_sim_node'
 WARN_PERIOD = 1.0
-IK_TIME_BUDGET = 0.04  # s of search for a target_pose, so that commands keep flowing
+IK_TIME_BUDGET = 0.04  # s of CPU time searching for a target_pose, so commands keep flowing
 
 
 class StartupError(Exception):
