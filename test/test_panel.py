@@ -76,6 +76,37 @@ def screenshot(page):
     return image.imread(io.BytesIO(page.screenshot()), format='png')[:, :, :3]
 
 
+def picture_when(page, condition, timeout=STEP / 1000):
+    """
+    Return the first screenshot for which ``condition(picture)`` holds, or the last one.
+
+    SwiftShader draws in its own time on a busy machine: a picture is waited for, not slept
+    for.
+    """
+    deadline = time.monotonic() + timeout
+    picture = screenshot(page)
+    while not condition(picture) and time.monotonic() < deadline:
+        time.sleep(0.2)
+        picture = screenshot(page)
+    return picture
+
+
+def cone_and_tool_pixels(picture):
+    """Return how many pixels left of the controls are the cone's green and the tool's red."""
+    view = picture[:, :950]
+    cone_green = np.all(np.abs(view - np.array([0.3, 0.75, 0.3])) < 0.2, axis=2)
+    red = (view[:, :, 0] > 0.45) & (view[:, :, 1] < 0.2) & (view[:, :, 2] < 0.2)
+    return int(cone_green.sum()), int(red.sum())
+
+
+def gizmo_pixels(picture):
+    """Return the rows and columns (in the view) of the gizmo's x arrow, its own pink #ff2060."""
+    view = picture[:800, 100:950]
+    pink = (view[:, :, 0] > 0.85) & (view[:, :, 1] < 0.35) & (view[:, :, 2] > 0.25) & (
+        view[:, :, 2] < 0.7)
+    return np.nonzero(pink)
+
+
 class Session:
     """A node, a panel, a probe on the node's topics, and a browser page on the panel."""
 
@@ -148,13 +179,10 @@ def test_the_page_shows_every_joint_the_buttons_and_the_robot(session):
     for button in ('Home', 'Random', 'Set', 'Workspace', 'Save'):
         assert page.get_by_role('button', name=button, exact=True).is_visible()
     close_notices(page)
-    time.sleep(1.0)
-    picture = screenshot(page)
-    view = picture[:, :950]  # left of the controls
-    cone_green = np.all(np.abs(view - np.array([0.3, 0.75, 0.3])) < 0.2, axis=2)
-    red = (view[:, :, 0] > 0.45) & (view[:, :, 1] < 0.2) & (view[:, :, 2] < 0.2)
-    assert cone_green.sum() > 50, 'no green cone drawn'
-    assert red.sum() > 10, 'no red end effector drawn'
+    green, red = cone_and_tool_pixels(picture_when(
+        page, lambda picture: min(np.subtract(cone_and_tool_pixels(picture), (50, 10))) > 0))
+    assert green > 50, f'no green cone drawn ({green} pixels)'
+    assert red > 10, f'no red end effector drawn ({red} pixels)'
 
 
 def test_typing_into_a_box_moves_that_joint_and_past_a_limit_ends_at_it(session):
@@ -234,9 +262,12 @@ def test_the_screenshot_differs_where_the_robot_moved(session):
     time.sleep(1.5)
     before = screenshot(page)
     session.probe.command_and_wait(['joint1', 'joint2'], [math.radians(120), math.radians(60)])
-    time.sleep(1.5)
-    after = screenshot(page)
-    changed = np.any(np.abs(after - before) > 0.1, axis=2)
+
+    def changed_from_before(picture):
+        return np.any(np.abs(picture - before) > 0.1, axis=2)
+
+    changed = changed_from_before(picture_when(
+        page, lambda picture: changed_from_before(picture)[:, :950].sum() > 500))
     assert changed[:, :950].sum() > 500, 'the view did not change'
     rows, columns = np.nonzero(changed[:, :950])
     # the change is where the arm is: around the scene's middle, not spread over the page
@@ -252,9 +283,12 @@ def test_workspace_and_save_answer_and_the_cloud_shows_behind_its_toggle(session
     time.sleep(1.5)
     shown = screenshot(page)
     page.get_by_label('Show workspace').uncheck()
-    time.sleep(1.5)
-    hidden = screenshot(page)
-    assert np.any(np.abs(shown - hidden) > 0.1, axis=2)[:, :950].sum() > 200
+
+    def hidden_pixels(picture):
+        return int(np.any(np.abs(shown - picture) > 0.1, axis=2)[:, :950].sum())
+
+    hidden = hidden_pixels(picture_when(page, lambda picture: hidden_pixels(picture) > 200))
+    assert hidden > 200, f'{hidden} pixels changed when the cloud was hidden'
     page.get_by_label('Show workspace').check()
     page.get_by_role('button', name='Save', exact=True).click()
     page.get_by_text(session.save_path).wait_for(timeout=STEP)
@@ -265,14 +299,23 @@ def test_dragging_the_gizmo_at_the_tool_publishes_target_pose_and_the_arm_follow
     page, probe = session.page, session.probe
     targets = []
     probe.node.create_subscription(PoseStamped, 'target_pose', targets.append, 100)
-    probe.command_and_wait(PUMA.joint_names, [0.0, 0.5, -1.0, 0.0, 0.5, 0.0])
+    q = [0.0, 0.5, -1.0, 0.0, 0.5, 0.0]
+    probe.command_and_wait(PUMA.joint_names, q)
     close_notices(page)
-    time.sleep(2.0)
-    view = screenshot(page)[:800, 100:950]
-    # the gizmo's x arrow is drawn in its own pink, #ff2060
-    pink = (view[:, :, 0] > 0.85) & (view[:, :, 1] < 0.35) & (view[:, :, 2] > 0.25) & (
-        view[:, :, 2] < 0.7)
-    rows, columns = np.nonzero(pink)
+    # the readout and the gizmo move together: once the readout shows the tool, the gizmo is
+    # there in the first two pictures alike
+    x_tool = PUMA.fk(np.array(q))[0, 3]
+    assert wait_until(lambda: f'{x_tool:.3f}' in page.locator('table').last.inner_text()
+                      .replace('\u2212', '-'))
+    pictures = []
+
+    def gizmo_still(picture):
+        pictures.append(gizmo_pixels(picture))
+        return len(pictures) > 1 and len(pictures[-1][0]) > 20 and all(
+            np.array_equal(a, b) for a, b in zip(pictures[-1], pictures[-2]))
+
+    picture_when(page, gizmo_still)
+    rows, columns = pictures[-1]
     assert len(rows) > 20, 'no gizmo drawn at the tool'
     tip = np.argmax(columns)  # the arrow head, away from the wrist
     x, y = float(columns[tip] + 100 - 4), float(rows[tip])
