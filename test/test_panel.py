@@ -206,6 +206,8 @@ def test_typing_at_a_persons_pace_into_the_box_of_a_moving_joint_keeps_what_is_t
     probe.command_and_wait(['joint3'], [math.radians(40)])  # far from -4: still moving
     assert all(result.successful for result in probe.set_parameters(max_joint_velocity=0.2))
     try:
+        # as a person does, start typing once the box shows where the joint is
+        assert wait_until(lambda: shown_value(page, 'joint3') == 40.0)
         box = number_box(page, 'joint3')
         box.click()
         box.press('Control+A')
