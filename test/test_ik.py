@@ -175,6 +175,24 @@ def test_a_pose_beside_the_wrist_singularity_is_reached_exactly():
     assert position_error <= TOLERANCE and orientation_error <= TOLERANCE
 
 
+def test_gauss_newton_steps_finish_a_descent_within_a_micrometre_and_count_as_iterations():
+    puma = load_preset('puma560')
+    q = np.array([0.3, -0.6, -0.9, 0.4, -0.7, 0.2])
+    target = puma.fk(q)
+
+    def from_off(offset, damped_steps):
+        q0 = q.copy()
+        q0[0] += offset
+        return solve_ik(puma, target, q0=q0, max_iterations=damped_steps, restarts=0)
+
+    # 1e-7 rad off (0.08 um): no damped step, and one Gauss-Newton step reaches it
+    assert (from_off(1e-7, 0).success, from_off(1e-7, 0).iterations) == (True, 1)
+    # 1e-5 rad off (8 um, past the micrometre): no damped step, so nothing is polished
+    assert (from_off(1e-5, 0).success, from_off(1e-5, 0).iterations) == (False, 0)
+    # one damped step brings it under the micrometre, then one Gauss-Newton step
+    assert (from_off(1e-5, 1).success, from_off(1e-5, 1).iterations) == (True, 2)
+
+
 def test_a_wide_arm_reaches_a_reachable_pose_exactly():
     # 100 joints, 6 rows: the step is solved in the 6 x 6 form
     arm = Robot(['revolute'] * 100, [0.0] * 100, [0.01] * 100, [0.02] * 100, [0.5] * 100,
