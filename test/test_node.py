@@ -12,6 +12,7 @@ from dh_robot_sim.motion import MAX_TRAJECTORY_BYTES
 from dh_robot_sim.parameters import (parameter_problem, PARAMETERS, robot_from_parameters,
                                      ROBOT_PARAMETERS, robot_to_parameters)
 from dh_robot_sim.presets import write_parameters_file
+from dh_robot_sim.ros import node as node_module
 from dh_robot_sim.ros.conversions import matrix_to_pose, pose_to_matrix
 from dh_robot_sim.ros.node import DhSimNode, StartupError
 from dh_robot_sim.urdf import robot_to_urdf
@@ -817,7 +818,12 @@ def test_fuzzed_reachable_target_poses_are_reached_exactly(fuzz_node, fractions,
     robot = fuzz_node.robot
     q = robot.lower + (np.array(fractions) + 1.0) / 2.0 * (robot.upper - robot.lower)
     target = robot.fk(q)  # reachable by construction
-    fuzz_node._on_target_pose(pose_message(target, frame))
+    # Without the 40 ms budget (its own promise, tested in test_ik): near the limits some
+    # reachable poses take 25 to 41 ms of CPU here (26 to 32 attempts), more on a busy
+    # machine, and the node then refuses them as unreachable.
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(node_module, 'IK_TIME_BUDGET', None)
+        fuzz_node._on_target_pose(pose_message(target, frame))
     assert_sane(fuzz_node)
     reached = robot.fk(fuzz_node.q)
     np.testing.assert_allclose(reached[:3, 3], target[:3, 3], atol=1e-9)
