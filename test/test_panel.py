@@ -42,12 +42,12 @@ def shown_value(page, label):
     return float(number_box(page, label).input_value())
 
 
-def type_into(page, label, value, folder=None):
-    """Type ``value`` into the box of control ``label`` and press Enter, as a person does."""
+def type_into(page, label, value, folder=None, delay=0):
+    """Type ``value`` (``delay`` ms a key) into control ``label``'s box and press Enter."""
     box = number_box(page, label, folder)
     box.click()
     box.press('Control+A')
-    box.type(str(value))
+    box.type(str(value), delay=delay)
     box.press('Enter')
 
 
@@ -83,12 +83,14 @@ def picture_when(page, condition, timeout=STEP / 1000):
     SwiftShader draws in its own time on a busy machine: a picture is waited for, not slept
     for.
     """
-    deadline = time.monotonic() + timeout
-    picture = screenshot(page)
-    while not condition(picture) and time.monotonic() < deadline:
-        time.sleep(0.2)
-        picture = screenshot(page)
-    return picture
+    latest = []
+
+    def holds():
+        latest[:] = [screenshot(page)]  # only the last is kept: each is megabytes
+        return condition(latest[0])
+
+    wait_until(holds, timeout)
+    return latest[0]
 
 
 def cone_and_tool_pixels(picture):
@@ -208,15 +210,12 @@ def test_typing_at_a_persons_pace_into_the_box_of_a_moving_joint_keeps_what_is_t
     try:
         # as a person does, start typing once the box shows where the joint is
         assert wait_until(lambda: shown_value(page, 'joint3') == 40.0)
-        box = number_box(page, 'joint3')
-        box.click()
-        box.press('Control+A')
-        box.type('-45', delay=400)
-        box.press('Enter')
+        type_into(page, 'joint3', -45, delay=400)
         assert wait_until(lambda: abs(session.state()['joint3'] - math.radians(-45)) < 1e-6,
                           probe=probe), (math.degrees(session.state()['joint3']),
-                                         box.input_value())
-        assert wait_until(lambda: shown_value(page, 'joint3') == -45.0), box.input_value()
+                                         shown_value(page, 'joint3'))
+        assert wait_until(lambda: shown_value(page, 'joint3') == -45.0), \
+            shown_value(page, 'joint3')
     finally:
         assert all(result.successful for result in probe.set_parameters(max_joint_velocity=0.0))
 
