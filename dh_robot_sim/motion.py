@@ -17,8 +17,10 @@ from .robot import repeated_names
 
 MIN_SPEED = 1e-6  # rad/s or m/s: a slower limit would never arrive
 MAX_SPEED = 1e6
-MAX_TRAJECTORY_POINTS = 10000
-MAX_TRAJECTORY_VALUES = 60000  # points x joints: all MAX_TRAJECTORY_POINTS of a 6-joint arm
+# A trajectory at these caps is unpacked and checked in about 25 ms, within the command
+# path's 50 ms bound (10,000 points took 135 ms): about 30 s of a 6-joint arm at 60 Hz.
+MAX_TRAJECTORY_POINTS = 2000
+MAX_TRAJECTORY_VALUES = 12000  # points x joints: all MAX_TRAJECTORY_POINTS of a 6-joint arm
 # bytes of a serialized joint_trajectory: room for MAX_TRAJECTORY_VALUES positions and as
 # many velocities (8 bytes each), and the points' own fields
 MAX_TRAJECTORY_BYTES = 2 * 8 * MAX_TRAJECTORY_VALUES + 64 * MAX_TRAJECTORY_POINTS

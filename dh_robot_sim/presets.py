@@ -6,7 +6,9 @@ A preset file is a parameter set (see ``parameters``) in YAML, optionally with
 Never imports rclpy.
 """
 
+import copy
 import datetime
+import functools
 import os
 import stat
 import tempfile
@@ -44,7 +46,11 @@ def preset_directory():
     raise FileNotFoundError('preset folder config/robots not found in the install or source tree')
 
 
-MAX_FILE_BYTES = 1 << 20  # a preset or params file: a D-H table is a few kB
+# A preset or params file: a D-H table is a few kB, a saved 100-joint arm about 25 kB, and
+# this much YAML parses in about 20 ms (libyaml), within the command path's bound.
+MAX_FILE_BYTES = 32 << 10
+PRESET_SUFFIXES = ('.yaml', '.yml')
+_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)  # libyaml's: 7 times as fast
 MAX_PRESET_DEPTH = 8  # preset files naming preset files
 
 
@@ -81,18 +87,29 @@ def read_parameter_file(path):
     ros__parameters are taken. Raises ValueError for a file that holds neither.
     """
     try:
-        text = _read_regular_file(path)
-        content = yaml.safe_load(text)
+        content = _parsed(_read_regular_file(path))
     except OSError as error:
         raise ValueError(f'{path}: cannot read: {error.strerror}')
     except yaml.YAMLError as error:
         raise ValueError(f'{path}: not valid YAML: {error}'.splitlines()[0])
+    except RecursionError:
+        raise ValueError(f'{path}: not a D-H table: nested too deep')
     if not isinstance(content, dict):
         raise ValueError(f'{path}: expected a mapping of D-H parameters')
     for value in content.values():
         if isinstance(value, dict) and isinstance(value.get('ros__parameters'), dict):
             return dict(value['ros__parameters'])
     return content
+
+
+def _parsed(text):
+    """Return the YAML document ``text`` holds, parsed once for the latest few texts."""
+    return copy.deepcopy(_parsed_once(text))
+
+
+@functools.lru_cache(maxsize=16)
+def _parsed_once(text):
+    return yaml.load(text, Loader=_LOADER)  # noqa: S506 - a safe loader, C or Python
 
 
 def parameters_yaml(robot_or_parameters, node_name='dh_sim_node', header=''):
@@ -146,11 +163,20 @@ def write_parameters_file(robot_or_parameters, path, node_name='dh_sim_node', he
     return _write_atomically(parameters_yaml(robot_or_parameters, node_name, header), path)
 
 
-def _write_atomically(text, path):
-    """Write ``text`` to a temporary file beside ``path``, then rename it; return the path."""
+def _write_atomically(text, path, create_folder=True):
+    """
+    Write ``text`` to a temporary file beside ``path``, then rename it; return the path.
+
+    The folder is made when missing if ``create_folder``; otherwise a missing one is a
+    ValueError naming it.
+    """
     path = os.path.abspath(os.path.expanduser(path))
     folder = os.path.dirname(path)
-    os.makedirs(folder, exist_ok=True)
+    if create_folder:
+        os.makedirs(folder, exist_ok=True)
+    elif not os.path.isdir(folder):
+        raise ValueError(f'{folder}: no such folder (~/save makes only its default folder, '
+                         '~/.ros/dh_robot_sim)')
     descriptor, temporary = tempfile.mkstemp(prefix='.dh_robot_sim-', suffix='.yaml', dir=folder)
     try:
         with os.fdopen(descriptor, 'w', encoding='utf-8') as stream:
@@ -241,22 +267,45 @@ def _earlier_save(path):
     return text
 
 
-def save_parameters_file(parameters, path, header):
+def save_parameters_file(parameters, path, header, create_folder=True):
     """
     Write a ~/save at ``path`` if the file is new or an earlier save; return the path.
 
     An earlier save is kept as ``<path>.bak`` (replacing an older backup, itself a save).
     ValueError, naming the file, when ``path`` or its backup holds anything else, so that
-    ~/save never destroys a file it did not write; OSError when the folder is not writable.
+    ~/save never destroys a file it did not write, or when its folder is missing and not
+    ``create_folder``; OSError when the folder is not writable.
     """
     path = os.path.abspath(os.path.expanduser(path))
+    if not create_folder and not os.path.isdir(os.path.dirname(path)):
+        _write_atomically('', path, create_folder)  # refuses, naming the folder
     text = header + parameters_yaml(parameters, '/**')
     earlier = _earlier_save(path)
     if earlier is not None:
         backup = path + BACKUP_SUFFIX
         _earlier_save(backup)
-        _write_atomically(earlier, backup)
-    return _write_atomically(text, path)
+        _write_atomically(earlier, backup, create_folder)
+    return _write_atomically(text, path, create_folder)
+
+
+MAX_SAVED_FILES = 100  # distinct files one node's ~/save may write over its life
+
+
+class Saves:
+    """The files one node's ~/save wrote; a new one past MAX_SAVED_FILES is refused."""
+
+    def __init__(self):
+        self._written = set()
+
+    def save(self, parameters, path, header, create_folder):
+        """Return the path written by save_parameters_file; ValueError past the bound."""
+        path = os.path.abspath(os.path.expanduser(path))
+        if path not in self._written and len(self._written) >= MAX_SAVED_FILES:
+            raise ValueError(f'{path}: this node has written {MAX_SAVED_FILES} files already; '
+                             'save over one of them, or restart the node')
+        written = save_parameters_file(parameters, path, header, create_folder)
+        self._written.add(written)
+        return written
 
 
 def preset_parameters(name_or_path, _followed=()):
@@ -271,11 +320,11 @@ def preset_parameters(name_or_path, _followed=()):
         raise ValueError('preset: expected a preset name or a file path')
     if name_or_path in PRESETS:
         path = os.path.join(preset_directory(), f'{name_or_path}.yaml')
-    elif os.path.sep in name_or_path or name_or_path.endswith(('.yaml', '.yml')):
+    elif name_or_path.endswith(PRESET_SUFFIXES):  # anything else is never opened
         path = os.path.expanduser(name_or_path)
     else:
-        raise ValueError(f"preset: unknown preset '{name_or_path}', expected a file path or "
-                         f"one of {', '.join(PRESETS)}")
+        raise ValueError(f"preset: unknown preset '{name_or_path[:100]}', expected a .yaml or "
+                         f".yml file or one of {', '.join(PRESETS)}")
     params = read_parameter_file(path)
     if params.get('joint_types') is None and isinstance(params.get('preset'), str):
         if params['preset'] == name_or_path:

@@ -223,22 +223,22 @@ def test_a_point_at_time_zero_is_taken_at_once():
 
 # ---------------------------------------------------------------------- bounds (hostile peers)
 def test_a_trajectory_too_long_too_late_or_too_fast_is_refused():
-    many = 10001
-    with pytest.raises(TrajectoryRefused, match='10001 points, more than the 10000'):
+    many = 2001
+    with pytest.raises(TrajectoryRefused, match='2001 points, more than the 2000'):
         Trajectory(puma(), ['joint1'], [0.001 * (k + 1) for k in range(many)],
                    [[0.0]] * many, [[]] * many)
     wide = Robot(['prismatic'] * 100, [0.0] * 100, [0.0] * 100, [0.0] * 100, [0.0] * 100,
                  [-1.0] * 100, [1.0] * 100)
-    names, points = list(wide.joint_names), 601
-    with pytest.raises(TrajectoryRefused, match='601 points of 100 joints, more than the '
-                                                '60,000 values'):
+    names, points = list(wide.joint_names), 121
+    with pytest.raises(TrajectoryRefused, match='121 points of 100 joints, more than the '
+                                                '12,000 values'):
         Trajectory(wide, names, [0.001 * (k + 1) for k in range(points)],
                    [[0.0] * 100] * points, [[]] * points)
-    assert len(Trajectory(wide, names, [0.001 * (k + 1) for k in range(600)],
-                          [[0.0] * 100] * 600, [[]] * 600).times) == 600
-    six = Trajectory(puma(), list(puma().joint_names), [0.001 * (k + 1) for k in range(10000)],
-                     [[0.0] * 6] * 10000, [[]] * 10000)  # every point a 6-joint arm may have
-    assert len(six.times) == 10000
+    assert len(Trajectory(wide, names, [0.001 * (k + 1) for k in range(120)],
+                          [[0.0] * 100] * 120, [[]] * 120).times) == 120
+    six = Trajectory(puma(), list(puma().joint_names), [0.001 * (k + 1) for k in range(2000)],
+                     [[0.0] * 6] * 2000, [[]] * 2000)  # every point a 6-joint arm may have
+    assert len(six.times) == 2000
     with pytest.raises(TrajectoryRefused, match='point 0: time_from_start 2e.06 s is beyond'):
         Trajectory(puma(), ['joint1'], [2e6], [[0.0]], [[]])
     # finite but huge velocities overflowed the cubic terms into NaN set points

@@ -637,6 +637,7 @@ def test_malformed_trajectory_is_refused_and_nothing_moves(sim, capfd):
 def test_save_writes_a_params_file_that_loads_back_to_the_identical_robot(sim, tmp_path,
                                                                           preset, summary):
     path = tmp_path / 'saved' / 'arm.yaml'
+    path.parent.mkdir()
     node, probe = sim(preset=preset, base_rpy=[0.1, -0.2, 0.3], base_xyz=[1.0, 2.0, 0.5],
                       tool_rpy=[0.0, 0.4, 0.0], save_path=str(path))
     answer = probe.call('save')
@@ -668,6 +669,13 @@ def test_save_defaults_to_ros_home_by_robot_name_and_reports_failure(sim, tmp_pa
     blocker = tmp_path / 'file'
     blocker.write_text('not a folder')
     node.set_parameters([Parameter('save_path', value=str(blocker / 'robot.yaml'))])
+    answer = probe.call('save')
+    assert not answer.success
+    assert answer.message == (f'save refused: {blocker}: no such folder (~/save makes only '
+                              'its default folder, ~/.ros/dh_robot_sim)')
+    node.set_parameters([Parameter('save_path', value=str(tmp_path / 'new' / 'robot.yaml'))])
+    assert not probe.call('save').success and not (tmp_path / 'new').exists()
+    node.set_parameters([Parameter('save_path', value=str(tmp_path / ('x' * 300 + '.yaml')))])
     answer = probe.call('save')
     assert not answer.success and answer.message.startswith('save failed: ')
 

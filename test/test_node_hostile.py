@@ -11,13 +11,14 @@ import math
 import os
 import xml.etree.ElementTree as ElementTree
 
-from dh_robot_sim.parameters import PARAMETERS
+from dh_robot_sim.parameters import MAX_TEXT, PARAMETERS, PRESET_NAMES as PRESETS
+from dh_robot_sim.ros.parameter_server import MAX_REQUEST_NAMES
 from geometry_msgs.msg import PoseStamped
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage, ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParameters
+from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 import rclpy
 from ros_harness import Probe, Simulator
 from sensor_msgs.msg import JointState
@@ -56,9 +57,14 @@ parameter_values = st.one_of(
     st.lists(st.booleans(), max_size=4).map(
         lambda v: ParameterValue(type=ParameterType.PARAMETER_BOOL_ARRAY, bool_array_value=v)),
 )
+# The node's parameters, and the ones rclpy declares on its own.
+PARAMETER_NAMES = [s.name for s in PARAMETERS] + ['use_sim_time', 'start_type_description_service']
 set_parameter = st.tuples(st.just('parameters'),
-                          st.lists(st.tuples(st.sampled_from([s.name for s in PARAMETERS]),
+                          st.lists(st.tuples(st.sampled_from(PARAMETER_NAMES),
                                              parameter_values), min_size=1, max_size=4))
+# One atomic request naming preset again and again, up to past the request bound.
+repeated_preset = st.tuples(st.just('atomic'), st.lists(
+    st.one_of(texts, st.sampled_from(PRESETS)), min_size=1, max_size=MAX_REQUEST_NAMES + 20))
 call_service = st.tuples(st.just('call'), st.sampled_from(SERVICES))
 joint_command = st.tuples(st.just('command'), st.tuples(
     st.lists(names, max_size=8), st.lists(numbers, max_size=8)))
@@ -68,8 +74,8 @@ trajectory = st.tuples(st.just('trajectory'), st.tuples(
     st.lists(names, max_size=3),
     st.lists(st.tuples(numbers, st.lists(numbers, max_size=3), st.lists(numbers, max_size=3)),
              max_size=4)))
-actions = st.lists(st.one_of(set_parameter, call_service, joint_command, target_pose,
-                             trajectory), min_size=1, max_size=5)
+actions = st.lists(st.one_of(set_parameter, repeated_preset, call_service, joint_command,
+                             target_pose, trajectory), min_size=1, max_size=5)
 
 
 def urdf_limits(description):
@@ -88,6 +94,8 @@ class Peer(Probe):
     def __init__(self, context):
         super().__init__(context)
         self.parameters = self.node.create_client(SetParameters, 'dh_sim_node/set_parameters')
+        self.atomically = self.node.create_client(SetParametersAtomically,
+                                                  'dh_sim_node/set_parameters_atomically')
         self.checked = 0
 
     def act(self, kind, detail):
@@ -98,6 +106,16 @@ class Peer(Probe):
             future = self.parameters.call_async(request)
             assert self.spin_until(future.done, ANSWER_TIMEOUT), 'set_parameters unanswered'
             assert len(future.result().results) == len(detail)
+        elif kind == 'atomic':
+            request = SetParametersAtomically.Request(parameters=[ParameterMessage(
+                name='preset', value=ParameterValue(type=ParameterType.PARAMETER_STRING,
+                                                    string_value=name)) for name in detail])
+            assert self.spin_until(self.atomically.service_is_ready)
+            future = self.atomically.call_async(request)
+            assert self.spin_until(future.done, ANSWER_TIMEOUT), 'atomic set unanswered'
+            assert future.result().result.successful == (  # only the last is loaded
+                len(detail) <= MAX_REQUEST_NAMES and detail[-1] in PRESETS
+                and all(len(name) <= MAX_TEXT for name in detail))
         elif kind == 'call':
             future = self.call_async(detail)
             assert self.spin_until(future.done, 60.0), f'~/{detail} unanswered'

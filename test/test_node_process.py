@@ -80,7 +80,7 @@ def test_two_namespaced_robots_do_not_interfere_and_sigterm_exits_0(simulators, 
     (['-p', "frame_id:=''"], ["frame_id '' is not a frame name"]),
     (['-p', 'frame_id:=' + 'f' * 100000], ['frame_id must be a string of at most 4096']),
     (['-p', 'robot_name:=../../etc/x'], ['robot_name', 'must name a file, not a path']),
-    (['-p', 'preset:=/dev/stdin'], ['/dev/stdin: not a regular file']),
+    (['-p', 'preset:=/dev/stdin'], ["unknown preset '/dev/stdin', expected a .yaml or .yml"]),
     (['-p', 'workspace_samples:=100000000'], ['at most 200,000']),
 ])
 def test_bad_startup_table_one_error_line_exit_1(ros_args, words):
@@ -159,3 +159,38 @@ def test_commands_flow_during_a_dense_workspace_and_sigterm_ends_it_exit_0(
     code, err = simulator.stop(signal.SIGTERM)
     assert code == 0, err
     assert 'Traceback' not in err and 'Error' not in err, err[-3000:]
+
+
+def test_sim_time_from_start_up_refuses_a_negative_or_backward_clock(simulators, context):
+    from rosgraph_msgs.msg import Clock
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    simulator = simulators('-r', '__ns:=/sim', '-p', 'preset:=scara', '-p', 'use_sim_time:=true')
+    probe = Probe(context, '/sim')
+    clock = probe.node.create_publisher(Clock, '/clock', QoSProfile(
+        depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+
+    def tick(sec, nanosec=0):
+        message = Clock()
+        message.clock.sec, message.clock.nanosec = sec, nanosec
+        clock.publish(message)
+        probe.spin_for(0.1)
+    try:
+        probe.wait_for_subscriber(timeout=20.0)
+        assert probe.spin_until(lambda: clock.get_subscription_count() > 0)
+        # rclpy's own callback ended the node with a traceback here
+        assert probe.spin_until(lambda: tick(-5) or '/clock refused: -5 s' in simulator.stderr())
+        tick(7, 250)
+        tick(3)  # back in time: refused, the clock stays at 7 s
+        tick(0, 2_000_000_000)
+        probe.send(['joint1'], [0.4])
+        assert probe.spin_until(lambda: probe.states and probe.states[-1].position[0] == 0.4)
+        stamp = probe.states[-1].header.stamp
+        assert (stamp.sec, stamp.nanosec) == (7, 250)
+        results = probe.set_parameters(use_sim_time=False)
+        assert not results[0].successful and 'start-up only' in results[0].reason
+        assert simulator.process.poll() is None
+    finally:
+        probe.close()
+    code, err = simulator.stop()
+    assert code == 0 and 'Traceback' not in err, err[-3000:]
+    assert '/clock refused: -5 s 0 ns is not a time' in err and err.count('/clock refused') < 20

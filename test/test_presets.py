@@ -7,11 +7,12 @@ from dh_robot_sim import load_preset, PRESETS, Robot
 from dh_robot_sim.kinematics import xyz_rpy_to_transform
 from dh_robot_sim.parameters import robot_from_parameters, robot_to_parameters
 from dh_robot_sim.presets import (_write_atomically, explicit_params_text, EXPLICIT_PRESETS,
-                                  is_saved_robot, MAX_FILE_BYTES, parameters_yaml,
+                                  is_saved_robot, MAX_FILE_BYTES, MAX_SAVED_FILES,
+                                  parameters_yaml,
                                   preset_directory, preset_parameters, preset_source,
                                   read_parameter_file, save_header, save_parameters_file,
-                                  save_target, source_line, write_explicit_params_files,
-                                  write_parameters_file)
+                                  save_target, Saves, source_line,
+                                  write_explicit_params_files, write_parameters_file)
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
@@ -147,7 +148,7 @@ def test_save_writes_new_files_and_its_own_saves_keeping_a_backup(tmp_path):
     assert load_preset(str(path)) == scara
     assert (tmp_path / 'new' / 'arm.yaml.bak').read_text() == first  # nothing is lost
     save_parameters_file(puma, path, save_header('arm', puma))
-    assert load_preset(str(path) + '.bak') == scara
+    assert robot_from_parameters(read_parameter_file(str(path) + '.bak')) == scara
     assert sorted(os.listdir(tmp_path / 'new')) == ['arm.yaml', 'arm.yaml.bak']
 
 
@@ -200,8 +201,8 @@ def test_a_preset_file_may_name_another_preset_but_not_itself(tmp_path, monkeypa
     monkeypatch.chdir(tmp_path)  # a bare file name is a path when it ends in .yaml or .yml
     (tmp_path / 'short.yml').write_text('preset: scara\n')
     assert load_preset('short.yml') == load_preset('scara')
-    with pytest.raises(ValueError, match="unknown preset 'short', expected a file path or one of "
-                                         'default, puma560, example1'):
+    with pytest.raises(ValueError, match="unknown preset 'short', expected a .yaml or .yml "
+                                         'file or one of default, puma560, example1'):
         load_preset('short')
 
 
@@ -219,13 +220,15 @@ def test_a_preset_must_be_a_small_regular_file(tmp_path):
     os.mkfifo(fifo)  # opening it for reading used to wait for a writer forever
     with pytest.raises(ValueError, match='pipe.yaml: not a regular file'):
         load_preset(str(fifo))
-    with pytest.raises(ValueError, match='not a regular file'):
-        load_preset('/dev/stdin')
-    with pytest.raises(ValueError, match='not a regular file'):
-        load_preset(str(tmp_path) + '/')
+    (tmp_path / 'folder.yaml').mkdir()
+    with pytest.raises(ValueError, match='folder.yaml: not a regular file'):
+        load_preset(str(tmp_path / 'folder.yaml'))
+    os.symlink('/dev/stdin', tmp_path / 'stdin.yaml')
+    with pytest.raises(ValueError, match='stdin.yaml: not a regular file'):
+        load_preset(str(tmp_path / 'stdin.yaml'))
     big = tmp_path / 'big.yaml'
-    big.write_text('# ' + 'x' * (1 << 20) + '\n')
-    with pytest.raises(ValueError, match='more than the 1,048,576 a preset file may have'):
+    big.write_text('# ' + 'x' * (32 << 10) + '\n')
+    with pytest.raises(ValueError, match='more than the 32,768 a preset file may have'):
         load_preset(str(big))
 
 
@@ -334,3 +337,68 @@ def test_the_explicit_params_files_are_written_as_committed(tmp_path):
     for name in EXPLICIT_PRESETS:
         with open(os.path.join(CONFIG, f'{name}.yaml'), encoding='utf-8') as stream:
             assert (tmp_path / f'{name}.yaml').read_text(encoding='utf-8') == stream.read()
+
+
+# ---------------------------------------------------------------------- hostile peers
+@pytest.mark.parametrize('path', ['/etc/shadow', '/etc/passwd', '/dev/zero', 'dir/robot.json',
+                                  '/tmp/robot.yaml.txt', '~/.bashrc'])
+def test_a_preset_that_is_not_a_yaml_file_is_refused_before_it_is_opened(path, monkeypatch):
+    opened = []
+    monkeypatch.setattr(os, 'open', lambda *args: opened.append(args))
+    with pytest.raises(ValueError, match=r'unknown preset .*, expected a \.yaml or \.yml'):
+        preset_parameters(path)
+    assert opened == []
+
+
+def test_a_largest_saved_arm_fits_the_file_bound_and_loads(tmp_path):
+    n = 100
+    rng = np.random.default_rng(100)
+    arm = Robot(['revolute'] * n, rng.uniform(-3, 3, n).tolist(), rng.uniform(0, 1, n).tolist(),
+                rng.uniform(0, 1, n).tolist(), rng.uniform(-3, 3, n).tolist(),
+                (-np.pi + rng.uniform(0, 0.1, n)).tolist(),
+                (np.pi - rng.uniform(0, 0.1, n)).tolist(),
+                joint_names=[f'shoulder_joint_{k:03d}' for k in range(n)])
+    path = save_parameters_file(robot_to_parameters(arm), str(tmp_path / 'arm.yaml'),
+                                save_header('arm', arm))
+    assert os.path.getsize(path) <= MAX_FILE_BYTES
+    assert load_preset(path) == arm
+
+
+def test_a_file_is_parsed_once_while_it_is_unchanged(tmp_path, monkeypatch):
+    path = tmp_path / 'arm.yaml'
+    text = f'# {path}\njoint_types: [revolute]\na: [0.5]\n'
+    path.write_text(text)
+    parsed = []
+    real_load = yaml.load
+    monkeypatch.setattr(yaml, 'load', lambda document, **kw: parsed.append(document)
+                        or real_load(document, **kw))
+    first = preset_parameters(str(path))
+    first['joint_types'].append('changed by a caller')
+    for _ in range(50):
+        assert preset_parameters(str(path)) == {'joint_types': ['revolute'], 'a': [0.5]}
+    assert parsed == [text]
+    path.write_text('preset: puma560\n')
+    assert preset_parameters(str(path)) == preset_parameters('puma560')
+
+
+def test_save_makes_no_folder_unless_told_to(tmp_path):
+    robot = load_preset('scara')
+    target = tmp_path / 'new' / 'deeper' / 'arm.yaml'
+    with pytest.raises(ValueError, match=f'{tmp_path / "new" / "deeper"}: no such folder'):
+        save_parameters_file(robot_to_parameters(robot), str(target), save_header('a', robot),
+                             create_folder=False)
+    assert os.listdir(tmp_path) == []
+    save_parameters_file(robot_to_parameters(robot), str(target), save_header('a', robot))
+    assert target.exists()
+
+
+def test_saves_write_at_most_max_saved_files_new_files(tmp_path):
+    robot = load_preset('scara')
+    saves, header = Saves(), save_header('scara', robot)
+    for k in range(MAX_SAVED_FILES):
+        saves.save(robot_to_parameters(robot), str(tmp_path / f'{k}.yaml'), header, False)
+    with pytest.raises(ValueError, match=f'has written {MAX_SAVED_FILES} files already'):
+        saves.save(robot_to_parameters(robot), str(tmp_path / 'one_more.yaml'), header, False)
+    assert len(os.listdir(tmp_path)) == MAX_SAVED_FILES
+    saves.save(robot_to_parameters(robot), str(tmp_path / '7.yaml'), header, False)  # its own
+    assert (tmp_path / '7.yaml.bak').exists()

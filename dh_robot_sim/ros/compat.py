@@ -5,6 +5,8 @@ What differs between rclpy releases, or reaches into rclpy's internals: kept in 
   ``rclpy.event_handler`` (Iron and later).
 - ``take_queued`` takes a waiting message straight from a subscription's handle, without
   the executor; rclpy has no public call for that.
+- ``guard_clock`` wraps the /clock subscription of a node's TimeSource, which rclpy keeps
+  private, so that a /clock rclpy cannot take (a negative time) never ends the node.
 """
 
 try:
@@ -35,5 +37,34 @@ def take_queued(subscription):
     return None if taken is None else taken[0]
 
 
-__all__ = ['PublisherEventCallbacks', 'quiet_publisher', 'quiet_subscription',
+def guard_clock(node, refuse):
+    """
+    Make ``node``'s /clock refuse a negative time, or one before the last, with ``refuse(text)``.
+
+    rclpy's own callback raises ValueError for a negative time, in the executor: the node
+    would end. Call once the node is built with use_sim_time true; a node without a /clock
+    subscription (wall time) is left as it is.
+    """
+    subscription = getattr(getattr(node, '_time_source', None), '_clock_sub', None)
+    if subscription is None:
+        return
+    take = subscription.callback
+    latest = [None]  # ns of the last /clock taken
+
+    def guarded(message):
+        sec, nanosec = message.clock.sec, message.clock.nanosec
+        if sec < 0 or not 0 <= nanosec < 1_000_000_000:
+            refuse(f'{sec} s {nanosec} ns is not a time (negative, or nanoseconds past a second)')
+            return
+        now = sec * 1_000_000_000 + nanosec
+        if latest[0] is not None and now < latest[0]:
+            refuse(f'{sec}.{nanosec:09d} s is {(latest[0] - now) * 1e-9:.9g} s before the last '
+                   '/clock; sim time never goes back')
+            return
+        latest[0] = now
+        take(message)
+    subscription.callback = guarded
+
+
+__all__ = ['guard_clock', 'PublisherEventCallbacks', 'quiet_publisher', 'quiet_subscription',
            'SubscriptionEventCallbacks', 'take_queued']

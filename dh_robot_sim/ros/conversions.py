@@ -122,6 +122,44 @@ def markers_in_view(arrays):
 
 
 # ---------------------------------------------------------------------- trajectories
+def trajectory_point_count(serialized):
+    """
+    Return how many points a serialized trajectory_msgs/JointTrajectory has, or None.
+
+    Read from the CDR bytes before anything is unpacked: the encapsulation, the header's
+    stamp and frame_id, the joint_names, then the points' count. None when the bytes end
+    before the count or are not little- or big-endian CDR.
+    """
+    data = memoryview(serialized)
+    if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
+        return None
+    order = 'little' if data[1] == 1 else 'big'
+    offset = 4
+
+    def uint32():
+        nonlocal offset
+        start = 4 + (offset - 4 + 3) // 4 * 4  # aligned to 4 after the encapsulation
+        if start + 4 > len(data):
+            raise IndexError
+        offset = start + 4
+        return int.from_bytes(data[start:offset], order)
+
+    def skip_string():
+        nonlocal offset
+        length = uint32()  # counting the closing NUL
+        offset += length
+        if offset > len(data):
+            raise IndexError
+    try:
+        offset += 8  # stamp: sec, nanosec
+        skip_string()  # frame_id
+        for _ in range(uint32()):  # joint_names
+            skip_string()
+        return uint32()
+    except IndexError:
+        return None
+
+
 def trajectory_arrays(message):
     """
     Return a trajectory_msgs/JointTrajectory as (names, times, positions, velocities).
@@ -138,5 +176,6 @@ def trajectory_arrays(message):
 
 __all__ = ['delete_all_marker', 'fill_pose', 'MARKER_KIND_NAMES', 'MARKER_TYPES',
            'marker_from_spec', 'markers_in_view', 'matrix_to_pose', 'pose_to_matrix',
-           'spec_from_marker', 'stamp_seconds', 'trajectory_arrays', 'transform_message',
+           'spec_from_marker', 'stamp_seconds', 'trajectory_arrays', 'trajectory_point_count',
+           'transform_message',
            'update_marker']

@@ -25,20 +25,21 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-from .compat import quiet_publisher, quiet_subscription, take_queued
-from .conversions import stamp_seconds, trajectory_arrays
-from .lifecycle import init_or_report, LOG_LENGTH, shortened, spin_until_shutdown
+from .compat import guard_clock, quiet_publisher, quiet_subscription, take_queued
+from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count
+from .lifecycle import init_or_report, shortened, spin_until_shutdown
 from .marker_publisher import MarkerPublisher
+from .parameter_server import ParameterServer
 from .qos import COMMAND_QUEUE_DEPTH, DEFAULT_DEPTH, LATCHED
 from .state_publisher import StatePublisher
 from .workspace_server import WorkspaceServer
 from ..commands import CommandRefused, interpret_command, interpret_target
 from ..markers import RobotScene
-from ..motion import (MAX_TRAJECTORY_BYTES, Motion, Trajectory, TrajectoryRefused,
-                      velocity_limits)
+from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_POINTS, Motion, Trajectory,
+                      TrajectoryRefused, velocity_limits)
 from ..parameters import (as_floats, NUMBER_LISTS, parameter_problem, PARAMETERS,
                           robot_from_parameters, ROBOT_PARAMETERS, to_radians)
-from ..presets import preset_parameters, save_header, save_parameters_file, save_target
+from ..presets import preset_parameters, save_header, save_target, Saves
 from ..urdf import robot_to_urdf, root_link_problem
 
 NODE_NAME = 'dh_sim_node'
@@ -54,7 +55,11 @@ class DhSimNode(Node):
     """The simulator node. Raises StartupError when the start-up table is not a robot."""
 
     def __init__(self, **kwargs):
-        super().__init__(NODE_NAME, **kwargs)
+        # The parameter services are ParameterServer's, on a thread of their own.
+        super().__init__(NODE_NAME, start_parameter_services=False, **kwargs)
+        # rclpy's own (use_sim_time, start_type_description_service): start-up only.
+        self._rclpy_parameters = {name: parameter.value
+                                  for name, parameter in self._parameters.items()}
         try:
             robot = self._declare_parameters()
             limits = velocity_limits(self._value('max_joint_velocity'), robot.dof)
@@ -65,7 +70,14 @@ class DhSimNode(Node):
             self.destroy_node()
             raise StartupError(shortened(f'{type(error).__name__}: {error}'.splitlines()[0]))
         self._rng = np.random.default_rng()
+        self._saves = Saves()
         self._logged = {}  # the last time (monotonic s) a line of each kind went out
+        self._parameter_server = ParameterServer(self, lambda text: self._warn(
+            'parameter request refused', text))
+        if self._rclpy_parameters.get('use_sim_time'):
+            guard_clock(self, lambda text: self._warn('/clock refused', text))
+            self.get_logger().info('use_sim_time: the motion, the rates and the stamps follow '
+                                   '/clock; nothing moves until it is published')
         self._motion = Motion(limits, 1.0 / self._value('sim_rate'))
         self._motion_timer = None
         self._pending_preset = None
@@ -140,17 +152,20 @@ class DhSimNode(Node):
     def _on_parameters(self, parameters):
         """Refuse what the table refuses; a new preset is loaded into the table after."""
         preset, limits = None, None
-        for parameter in parameters:
-            problem = parameter_problem(parameter.name, parameter.value)
-            try:
+        # Of a request naming preset many times only the last counts, so only it is loaded.
+        presets = [p for p in parameters if p.name == 'preset']
+        try:
+            for parameter in parameters:
+                problem = (parameter_problem(parameter.name, parameter.value)
+                           or self._rclpy_parameter_problem(parameter))
                 if problem:
                     raise ValueError(problem)
-                if parameter.name == 'preset':
-                    preset = to_radians(preset_parameters(parameter.value))
-                elif parameter.name == 'max_joint_velocity':
+                if parameter.name == 'max_joint_velocity':
                     limits = velocity_limits(parameter.value, self.robot.dof)
-            except ValueError as error:
-                return SetParametersResult(successful=False, reason=shortened(str(error)))
+            if presets:
+                preset = to_radians(preset_parameters(presets[-1].value))
+        except ValueError as error:
+            return SetParametersResult(successful=False, reason=shortened(str(error)))
         if preset is not None:
             # The table is filled once this callback has returned, from a timer.
             self._pending_preset = preset
@@ -159,6 +174,16 @@ class DhSimNode(Node):
         if limits is not None:
             self._motion.set_limits(limits)
         return SetParametersResult(successful=True)
+
+    def _rclpy_parameter_problem(self, parameter):
+        """Return why one of rclpy's own parameters cannot change now, or None."""
+        if parameter.name not in self._rclpy_parameters:
+            return None
+        held = self._rclpy_parameters[parameter.name]
+        if parameter.value == held and type(parameter.value) is type(held):
+            return None
+        return (f'{parameter.name} is taken at start-up only (--ros-args -p '
+                f'{parameter.name}:=...); it stays {str(held).lower()}')
 
     def _apply_pending_preset(self):
         """Fill the table from the preset set last, if one is waiting."""
@@ -172,9 +197,8 @@ class DhSimNode(Node):
     # ------------------------------------------------------------------ robot and state
     def _install(self, robot, parameters):
         """Make ``robot`` (built from ``parameters``) the simulated robot, at home; publish it."""
-        with self._workspace.lock:
-            self.robot = robot
-            self._workspace.clear(self._frame_id)
+        self.robot = robot
+        self._workspace.clear(self._frame_id)
         self._state.install(robot)
         self._installed_parameters = parameters
         self.q = robot.home.copy()
@@ -204,22 +228,21 @@ class DhSimNode(Node):
         else:
             self._move_to(q)
 
-    def _warn(self, text):
-        if self._due(text):
-            self.get_logger().warning(shortened(text))
+    def _warn(self, kind, detail):
+        """Log ``kind: detail`` as a warning, at most once a WARN_PERIOD for each kind."""
+        if self._due(kind):
+            self.get_logger().warning(shortened(f'{kind}: {detail}'))
 
-    def _info(self, text):
-        if self._due(text):
-            self.get_logger().info(shortened(text))
+    def _info(self, kind, detail):
+        """Log ``kind: detail`` as an INFO line, at most once a WARN_PERIOD for each kind."""
+        if self._due(kind):
+            self.get_logger().info(shortened(f'{kind}: {detail}'))
 
-    def _due(self, text):
-        """Return whether a line of this kind (its words before the first ':') may go out."""
-        kind = text.partition(':')[0][:LOG_LENGTH]
+    def _due(self, kind):
+        """Return whether a line of ``kind``, one of the node's own words, may go out now."""
         now = time.monotonic()
         if now - self._logged.get(kind, -math.inf) < WARN_PERIOD:
             return False
-        if len(self._logged) > 1000:  # kinds come from a fixed set of messages; bound anyway
-            self._logged.clear()
         self._logged[kind] = now
         return True
 
@@ -240,14 +263,13 @@ class DhSimNode(Node):
             outcome = interpret_command(self.robot, self._motion.heading(self.q), message.name,
                                         message.position)
         except CommandRefused as refusal:
-            self._warn(f'joint_commands refused: {refusal}')
+            self._warn('joint_commands refused', refusal)
             return
         if outcome.unknown_names:
-            self._warn('joint_commands: skipped unknown joint(s) '
+            self._warn('joint_commands', 'skipped unknown joint(s) '
                        + ', '.join(outcome.unknown_names))
         if outcome.clamped:
-            self._warn('joint_commands clamped to the limits: '
-                       + outcome.clamp_report(self.robot))
+            self._warn('joint_commands clamped to the limits', outcome.clamp_report(self.robot))
         self._command_to(outcome.q)
 
     def _on_target_pose(self, message):
@@ -257,36 +279,42 @@ class DhSimNode(Node):
             target = interpret_target(message.header.frame_id, self._frame_id,
                                       (p.x, p.y, p.z), (o.x, o.y, o.z, o.w))
         except CommandRefused as refusal:
-            self._warn(f'target_pose refused: {refusal}')
+            self._warn('target_pose refused', refusal)
             return
         result = self.robot.ik(target, q0=self._motion.heading(self.q),
                                time_budget=IK_TIME_BUDGET)
         if not result.success:
-            self._warn(f'target_pose unreachable, the robot stays where it is: residual '
-                       f'{result.position_error:.3g} m, {result.orientation_error:.3g} rad')
+            self._warn('target_pose unreachable, the robot stays where it is',
+                       f'residual {result.position_error:.3g} m, '
+                       f'{result.orientation_error:.3g} rad')
             return
         self._command_to(result.q)
 
     def _on_trajectory(self, serialized):
         """Follow a joint_trajectory from now (or its stamp); an empty one stops the current."""
         if len(serialized) > MAX_TRAJECTORY_BYTES:
-            self._warn(f'joint_trajectory refused: {len(serialized):,} bytes, more than the '
-                       f'{MAX_TRAJECTORY_BYTES:,} a trajectory may have')
+            self._warn('joint_trajectory refused', f'{len(serialized):,} bytes, more than '
+                       f'the {MAX_TRAJECTORY_BYTES:,} a trajectory may have')
+            return
+        points = trajectory_point_count(serialized)
+        if points is None or points > MAX_TRAJECTORY_POINTS:
+            self._warn('joint_trajectory refused', f'{points:,} points, more than the '
+                       f'{MAX_TRAJECTORY_POINTS:,} a trajectory may have' if points else
+                       'not a JointTrajectory in CDR')
             return
         message = deserialize_message(serialized, JointTrajectory)
         if not message.points:
             if self._motion.trajectory is not None:
                 self._motion.stop()
-            self._info('joint_trajectory with no points: stopped')
+            self._info('joint_trajectory with no points', 'stopped')
             return
         try:
             trajectory = Trajectory(self.robot, *trajectory_arrays(message))
         except TrajectoryRefused as refusal:
-            self._warn(f'joint_trajectory refused: {refusal}')
+            self._warn('joint_trajectory refused', refusal)
             return
         if trajectory.clamped:
-            self._warn('joint_trajectory clamped to the limits: '
-                       + '; '.join(trajectory.clamped))
+            self._warn('joint_trajectory clamped to the limits', '; '.join(trajectory.clamped))
         stamp = message.header.stamp
         start = stamp_seconds(stamp) if stamp.sec or stamp.nanosec else self._now()
         self._motion.follow(trajectory, start, self.q)
@@ -333,14 +361,14 @@ class DhSimNode(Node):
             if problem:
                 raise ValueError(problem)
         except ValueError as error:
-            message = shortened(f'set refused, the running robot is unchanged: {error}')
-            self._warn(message)
-            return _answer(response, False, message)
+            kind = 'set refused, the running robot is unchanged'
+            self._warn(kind, error)
+            return _answer(response, False, shortened(f'{kind}: {error}'))
         self._motion.set_limits(limits)
         self._install(robot, parameters)
-        message = f'set: {robot!r}, home {self._describe(self.q)}'
-        self._info(message)
-        return _answer(response, True, message)
+        detail = f'{robot!r}, home {self._describe(self.q)}'
+        self._info('set', detail)
+        return _answer(response, True, f'set: {detail}')
 
     def _workspace_snapshot(self):
         """Return what ~/workspace samples: (robot, samples, frame_id, dot size)."""
@@ -349,27 +377,25 @@ class DhSimNode(Node):
 
     def _on_save(self, request, response):
         """~/save: write the running robot as a params file; answer with its path."""
-        name, path = save_target(self._value('robot_name'), self._value('preset'),
-                                 self._value('save_path'))
+        save_path = self._value('save_path')
+        name, path = save_target(self._value('robot_name'), self._value('preset'), save_path)
         try:
-            written = save_parameters_file(self._installed_parameters, path,
-                                           save_header(name, self.robot))
-        except ValueError as error:
-            message = shortened(f'save refused: {error}')
-            self._warn(message)
-            return _answer(response, False, message)
-        except OSError as error:
-            message = shortened(f'save failed: {error}')
-            self._warn(message)
-            return _answer(response, False, message)
-        self._info(f'saved {self.robot!r} to {written}')
+            written = self._saves.save(self._installed_parameters, path,
+                                       save_header(name, self.robot),
+                                       create_folder=not save_path)
+        except (ValueError, OSError) as error:
+            kind = 'save refused' if isinstance(error, ValueError) else 'save failed'
+            self._warn(kind, error)
+            return _answer(response, False, shortened(f'{kind}: {error}'))
+        self._info('saved', f'{self.robot!r} to {written}')
         return _answer(response, True, written)
 
     def destroy_node(self):
-        """Stop the ~/workspace thread, then destroy the node."""
-        if getattr(self, '_workspace', None) is not None:
-            self._workspace.destroy()
-            self._workspace = None
+        """Stop the ~/workspace and parameter threads, then destroy the node."""
+        for helper in ('_workspace', '_parameter_server'):
+            if getattr(self, helper, None) is not None:
+                getattr(self, helper).destroy()
+                setattr(self, helper, None)
         return super().destroy_node()
 
     def _describe(self, q):

@@ -1,0 +1,101 @@
+"""
+A hidden helper node of a node, spun by an executor on a thread of its own.
+
+rclpy runs a node's callbacks one at a time on the executor's thread; a multi-threaded
+executor would free it but slows every command. So work that a peer can make heavy (a
+dense ~/workspace, a parameter request of 100,000 names) is served by a helper node (its
+name starts with '_', as ``ros2 node list`` hides) under the node's own service names,
+and what must change the node is handed to the node's thread (``Handoff``).
+"""
+
+import queue
+import threading
+
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+STOP_WAIT = 0.2  # s that stop() waits for a callback in progress
+
+
+class HelperStopped(Exception):
+    """The helper is stopping; the callback that raised it is abandoned."""
+
+
+class HelperThread:
+    """A helper node ``_<node>_<role>`` of ``node``, spun on a daemon thread named ``role``."""
+
+    def __init__(self, node, role):
+        self.stopping = threading.Event()
+        self.node = Node(f'_{node.get_name()}_{role}', namespace=node.get_namespace(),
+                         context=node.context, use_global_arguments=False,
+                         start_parameter_services=False)
+        self._executor = SingleThreadedExecutor(context=node.context)
+        self._executor.add_node(self.node)
+        self._thread = threading.Thread(target=self._spin, name=role, daemon=True)
+
+    def start(self):
+        """Start spinning, once the helper's services are created."""
+        self._thread.start()
+
+    def _spin(self):
+        try:
+            self._executor.spin()
+        except (ExternalShutdownException, HelperStopped):
+            pass
+        except Exception:  # noqa: B902 - a handle destroyed under a stopping thread, or
+            # rcl's own error when a signal ends the context between a wake and the next wait
+            if not self.stopping.is_set() and self.node.context.ok():
+                raise
+
+    def stop(self):
+        """
+        Stop the thread and destroy the helper node.
+
+        A callback in progress is given STOP_WAIT; a thread still busy after it is a
+        daemon, left to end with the process.
+        """
+        self.stopping.set()
+        if self._executor.shutdown(timeout_sec=STOP_WAIT):
+            self._thread.join(STOP_WAIT)
+        if not self._thread.is_alive():
+            self.node.destroy_node()
+
+
+class Handoff:
+    """Run work on ``node``'s executor thread from another thread, and wait for its answer."""
+
+    def __init__(self, node):
+        self._work = queue.SimpleQueue()
+        self._wake = node.create_guard_condition(self._run_handed)
+
+    def call(self, work, timeout, stopping):
+        """
+        Return ``work()`` as run on the node's thread; None if not run within ``timeout`` s.
+
+        ``stopping`` (an Event) ends the wait early: the node is shutting down.
+        """
+        done = threading.Event()
+        answer = []
+
+        def run():
+            answer.append(work())
+            done.set()
+        self._work.put(run)
+        self._wake.trigger()
+        waited = 0.0
+        while not done.wait(STOP_WAIT) and not stopping.is_set():
+            waited += STOP_WAIT
+            if waited >= timeout:
+                break
+        return answer[0] if answer else None
+
+    def _run_handed(self):
+        while True:
+            try:
+                work = self._work.get_nowait()
+            except queue.Empty:
+                return
+            work()
+
+
+__all__ = ['Handoff', 'HelperStopped', 'HelperThread', 'STOP_WAIT']
