@@ -34,7 +34,7 @@ setup(
     entry_points={
         'console_scripts': [
             'dh_sim_node = dh_robot_sim.ros.node:main',
-            'dh_sim_panel = dh_robot_sim.ros.panel:main',
+            'dh_sim_panel = dh_robot_sim.panel.main:main',
             'dh_sim_run = dh_robot_sim.run:main',
             'dh_sim_fk = dh_robot_sim.cli:main',
             'dh_sim_snapshot = dh_robot_sim.snapshot:main',

@@ -42,7 +42,7 @@ def commander():
 def measure_lag(port):
     """Return the lags (s) of the scene updates of an in-process panel under 100 Hz commands."""
     import viser
-    from dh_robot_sim.ros.panel import PanelNode
+    from dh_robot_sim.panel.node import PanelNode
     server = viser.ViserServer(host='127.0.0.1', port=port, verbose=False)
     driver = harness.Driver('bench_lag')
     stamps, lags = [], []

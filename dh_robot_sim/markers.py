@@ -99,6 +99,26 @@ def room_of(specs):
     return (low, high) if room else (low - pad, high + pad)
 
 
+ROBOT_PARTS = ('base', 'joints', 'links', 'end_effector')
+
+
+def robot_view(specs):
+    """
+    Return (centre (3,), distance) of a camera that frames the robot's own parts, in m.
+
+    The parts are the cone, joints, links and tool (not the room, the projections or the
+    readout); the distance is about two and a half times their largest extent, so that a
+    small arm fills a fair part of the view. None when no part is standing.
+    """
+    points = [world_points(s) if s.points is not None else s.pose[None, :3, 3]
+              for s in specs if s.ns in ROBOT_PARTS]
+    if not points:
+        return None
+    cloud = np.vstack(points)
+    low, high = cloud.min(axis=0), cloud.max(axis=0)
+    return (low + high) / 2.0, 2.5 * max(float(np.max(high - low)), 0.1)
+
+
 def _translated(transform, offset):
     """Return ``transform`` moved by ``offset`` (3,) expressed in its own frame."""
     moved = transform.copy()

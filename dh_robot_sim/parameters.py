@@ -18,9 +18,9 @@ from typing import Any, Callable, Optional
 
 import numpy as np
 
-from .kinematics import matrix_to_rpy, xyz_rpy_to_transform
+from .kinematics import CONVENTIONS, matrix_to_rpy, xyz_rpy_to_transform
 from .motion import velocity_limits
-from .robot import MAX_JOINTS, REVOLUTE, Robot, STANDARD
+from .robot import JOINT_TYPES, MAX_JOINTS, REVOLUTE, Robot, STANDARD
 from .urdf import frame_problem
 from .workspace import DEFAULT_SAMPLES
 
@@ -78,6 +78,33 @@ def number_list(name, value):
                     f'{SMALLEST_NUMBER:.3g} in magnitude) cannot be saved; write 0')
         return None
     return f'{name} must be a list of numbers'
+
+
+def joint_type_list(name, value):
+    """Return why ``value`` is not a list of 'revolute' and 'prismatic', or None."""
+    problem = string_list(name, value)
+    if problem is None:
+        wrong = [v for v in value if v not in JOINT_TYPES]
+        if wrong:
+            return (f"{name} must be a list of 'revolute' or 'prismatic' (lower case), not "
+                    f'{wrong[0][:64]!r}')
+    return problem
+
+
+def convention_name(name, value):
+    """Return why ``value`` is not 'standard' or 'modified', or None."""
+    if value in CONVENTIONS:
+        return None
+    shown = repr(value[:64]) if isinstance(value, str) else type(value).__name__
+    return f"{name} must be 'standard' or 'modified' (lower case), not {shown}"
+
+
+def triple(name, value):
+    """Return why ``value`` is not empty (zeros) or three numbers, or None."""
+    problem = number_list(name, value)
+    if problem is None and len(value) not in (0, 3):
+        return f'{name} must be three numbers (or empty for zeros), not {len(value)}'
+    return problem
 
 
 def rate_between(low, high):
@@ -165,7 +192,7 @@ def _table_column(name, description):
 
 
 def _triple(name, description):
-    return ParameterSpec(name, 'double[3]', [0.0, 0.0, 0.0], description, number_list,
+    return ParameterSpec(name, 'double[3]', [0.0, 0.0, 0.0], description, triple,
                          'zeros', dynamic_typing=True)
 
 
@@ -180,7 +207,7 @@ def parameter_table():
                       string_list, 'joint1..jointN', dynamic_typing=True),
         ParameterSpec('joint_types', 'string[]', [],
                       "per D-H row: 'revolute' (variable theta) or 'prismatic' (variable d)",
-                      string_list, 'from preset', dynamic_typing=True),
+                      joint_type_list, 'from preset', dynamic_typing=True),
         _table_column('theta', 'D-H theta per row (rad); at home for revolute joints, whose '
                       'home value is theta - joint_offset'),
         _table_column('d', 'D-H d per row (m); at home for prismatic joints, whose home value '
@@ -195,7 +222,7 @@ def parameter_table():
                       number_list, 'zeros', dynamic_typing=True),
         ParameterSpec('convention', 'string', 'standard',
                       "'standard' (Rz Tz Tx Rx) or 'modified' (Craig: Rx Tx Rz Tz)",
-                      text, '`standard`'),
+                      convention_name, '`standard`'),
         _triple('base_xyz', 'position of D-H frame 0 in frame_id (m)'),
         _triple('base_rpy', 'orientation of D-H frame 0 in frame_id, roll pitch yaw (rad)'),
         _triple('tool_xyz', 'tool position in the last D-H frame (m)'),

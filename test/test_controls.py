@@ -1,10 +1,12 @@
 """The panel's controls as plain data: joints from a URDF, degrees, and the D-H table."""
 
 import math
+import re
 
 from dh_robot_sim import load_preset, PRESETS
-from dh_robot_sim.controls import joint_controls, readout_markdown, Table, TableRow
 from dh_robot_sim.markers import readout_text
+from dh_robot_sim.panel.controls import (checked_cell, checked_joint_value, joint_controls,
+                                         readout_markdown, Table, TableRow)
 from dh_robot_sim.parameters import robot_from_parameters, robot_to_parameters
 from dh_robot_sim.robot import MAX_JOINTS
 from dh_robot_sim.urdf import robot_to_urdf
@@ -91,3 +93,61 @@ def test_the_readout_shows_the_seed_numbers_and_the_manipulability(q):
         rows = [r for r in markdown.splitlines() if r.startswith(('| x', '| y', '| z'))]
         assert [float(r.split('|')[2 + column]) for r in rows] == values
     assert markdown.endswith('manipulability: 0.01235')
+
+
+# ---------------------------------------------------------------------- what a peer sends
+def one_joint_urdf(lower, upper, name='j1'):
+    return (f'<robot name="r"><link name="a"/><link name="b"/><joint name="{name}" '
+            f'type="revolute"><parent link="a"/><child link="b"/>'
+            f'<limit lower="{lower}" upper="{upper}" effort="1" velocity="1"/></joint></robot>')
+
+
+@pytest.mark.parametrize('lower, upper, words', [
+    ('nan', '1', "joint 'j1' has limits nan and 1, not finite numbers"),
+    ('-inf', '1', "joint 'j1' has limits -inf and 1, not finite numbers"),
+    ('2', '1', "joint 'j1' has its lower limit 2 above its upper 1"),
+    ('-1e300', '1', 'not finite numbers')])
+def test_a_spoofed_description_without_sound_limits_is_refused_naming_the_joint(lower, upper,
+                                                                                words):
+    with pytest.raises(ValueError, match=re.escape(words)):
+        joint_controls(one_joint_urdf(lower, upper))
+
+
+def test_a_description_too_long_or_with_a_joint_twice_is_refused():
+    with pytest.raises(ValueError, match='more than the 1,048,576 a robot may have'):
+        joint_controls('<robot>' + ' ' * (1 << 20) + '</robot>')
+    twice = one_joint_urdf(-1, 1).replace('</robot>', one_joint_urdf(-1, 1)[
+        one_joint_urdf(-1, 1).index('<joint'):])
+    with pytest.raises(ValueError, match="joint 'j1' comes twice"):
+        joint_controls(twice)
+
+
+@given(st.one_of(st.none(), st.booleans(), st.text(max_size=5), st.floats(),
+                 st.lists(st.floats(), max_size=4), st.integers(-10 ** 12, 10 ** 12)))
+def test_a_slider_value_from_a_page_is_a_finite_joint_value_inside_the_limits_or_none(value):
+    control = joint_controls(one_joint_urdf(-1.5, 1.5))[0]
+    taken = checked_joint_value(control, value)
+    if taken is not None:
+        assert math.isfinite(taken) and -1.5 <= taken <= 1.5
+    else:
+        assert not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                    and math.isfinite(value) and abs(value) <= 1e9)
+
+
+@pytest.mark.parametrize('field, value, taken', [
+    ('base_xyz', (1, 2, 3), (1.0, 2.0, 3.0)), ('base_xyz', (1.0, 2.0), None),
+    ('tool_rpy', [0.0, float('nan'), 0.0], None), ('tool_rpy', 'abc', None),
+    ('convention', 'modified', 'modified'), ('convention', 'Standard', None),
+    ('joint_type', 'prismatic', 'prismatic'), ('joint_type', 'Revolute', None),
+    ('name', 'elbow', 'elbow'), ('name', '', None), ('name', 'x' * 65, None), ('name', 3, None),
+    ('theta', 12, 12.0), ('theta', float('inf'), None), ('d', '1', None), ('a', True, None),
+    ('joint_min', 1e10, None)])
+def test_a_table_cell_from_a_page_is_taken_only_as_its_kind(field, value, taken):
+    assert checked_cell(field, value) == taken
+
+
+def test_a_table_whose_pose_is_not_three_numbers_is_refused_by_name():
+    parameters = robot_to_parameters(load_preset('scara'))
+    parameters['base_xyz'] = [0.0, 1.0]
+    with pytest.raises(ValueError, match=re.escape('base_xyz is [0.0, 1.0], not three finite')):
+        Table.from_parameters(parameters)

@@ -3,7 +3,7 @@
 from dh_robot_sim import load_preset, PRESETS, Robot
 from dh_robot_sim.kinematics import xyz_rpy_to_transform
 from dh_robot_sim.markers import (cone_triangles, MARKER_KINDS, MarkerSpec, readout_text,
-                                  RobotScene, room_of, world_points)
+                                  robot_view, RobotScene, room_of, world_points)
 import numpy as np
 import pytest
 
@@ -396,3 +396,20 @@ def test_the_room_is_the_box_of_the_room_lines_else_of_everything_padded():
     low, high = room_of([])
     np.testing.assert_array_equal(low, -np.ones(3))
     np.testing.assert_array_equal(high, np.ones(3))
+
+
+@pytest.mark.parametrize('preset', ['scara', 'ur3e', 'puma560', 'ur10e'])
+def test_the_first_view_frames_the_robot_not_its_room(preset):
+    robot = load_preset(preset)
+    specs = RobotScene(robot).markers(robot.home)
+    centre, distance = robot_view(specs)
+    low, high = room_of(specs)
+    parts = np.vstack([world_points(s) if s.points is not None else s.pose[None, :3, 3]
+                       for s in specs if s.ns in ('base', 'joints', 'links', 'end_effector')])
+    extent = float(np.max(parts.max(axis=0) - parts.min(axis=0)))
+    assert np.all(parts.min(axis=0) <= centre) and np.all(centre <= parts.max(axis=0))
+    assert distance == pytest.approx(2.5 * extent)
+    # the robot spans 1 / 2.5 of the distance: at a 75 degree field of view, over half of it
+    assert extent / (2 * distance * np.tan(np.radians(37.5))) > 0.25
+    assert distance < 2.5 * float(np.max(high - low))
+    assert robot_view([s for s in specs if s.ns == 'room']) is None

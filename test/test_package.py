@@ -8,7 +8,9 @@ PACKAGE = os.path.join(os.path.dirname(__file__), '..')
 CORE = ('dh_robot_sim', 'dh_robot_sim.kinematics', 'dh_robot_sim.robot', 'dh_robot_sim.ik',
         'dh_robot_sim.parameters', 'dh_robot_sim.presets', 'dh_robot_sim.commands',
         'dh_robot_sim.motion', 'dh_robot_sim.markers', 'dh_robot_sim.urdf',
-        'dh_robot_sim.workspace', 'dh_robot_sim.cli')
+        'dh_robot_sim.workspace', 'dh_robot_sim.cli',
+        # the panel's plain parts: the page and its editors, testable without rclpy
+        'dh_robot_sim.panel.controls', 'dh_robot_sim.panel.viewer', 'dh_robot_sim.panel.page')
 AMENT_TEMPLATES = ('test/test_flake8.py', 'test/test_pep257.py')
 LICENCE_LINE = 'Licensed under the ' + 'Apache License'
 

@@ -270,9 +270,8 @@ def test_the_screenshot_differs_where_the_robot_moved(session):
     changed = changed_from_before(picture_when(
         page, lambda picture: changed_from_before(picture)[:, :950].sum() > 500))
     assert changed[:, :950].sum() > 500, 'the view did not change'
-    rows, columns = np.nonzero(changed[:, :950])
-    # the change is where the arm is: around the scene's middle, not spread over the page
-    assert np.ptp(columns) < 700 and np.ptp(rows) < 700
+    # the change is where the arm is, not the whole view (as a camera that moved would be)
+    assert changed[:, :950].mean() < 0.3
 
 
 def test_workspace_and_save_answer_and_the_cloud_shows_behind_its_toggle(session):

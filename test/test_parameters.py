@@ -218,3 +218,20 @@ def test_a_pose_triple_is_zeros_when_empty_and_three_finite_numbers_otherwise():
     ('workspace_samples', 0), ('show_frames', 1), ('joint_names', [1])])
 def test_every_refusal_begins_with_the_parameter_it_refuses(name, value):
     assert fresh_problem(name, value).startswith(f'{name} ')
+
+
+@pytest.mark.parametrize('name, value, words', [
+    ('convention', 'Standard', "convention must be 'standard' or 'modified' (lower case), not "
+                               "'Standard'"),
+    ('joint_types', ['revolute', 'Revolute'], "joint_types must be a list of 'revolute' or "
+                                              "'prismatic' (lower case), not 'Revolute'"),
+    ('base_xyz', [0.0, 1.0], 'base_xyz must be three numbers (or empty for zeros), not 2'),
+    ('tool_rpy', [0.0] * 4, 'tool_rpy must be three numbers (or empty for zeros), not 4')])
+def test_values_the_panel_cannot_show_are_refused_when_set(name, value, words):
+    assert parameter_problem(name, value) == words
+
+
+@pytest.mark.parametrize('name, value', [('convention', 'modified'), ('base_xyz', []),
+                                         ('joint_types', ['prismatic']), ('tool_xyz', [1, 2, 3])])
+def test_their_sound_values_are_taken(name, value):
+    assert parameter_problem(name, value) is None

@@ -2,7 +2,7 @@
 
 from dh_robot_sim import load_preset
 from dh_robot_sim.markers import RobotScene
-from dh_robot_sim.viewer import MarkerViewer, opacity, rgb, wxyz_position
+from dh_robot_sim.panel.viewer import MarkerViewer, opacity, rgb, wxyz_position
 from dh_robot_sim.workspace import sample_workspace, workspace_spec
 import numpy as np
 import pytest
@@ -66,3 +66,21 @@ def test_colours_and_opacity_as_viser_takes_them():
     assert opacity((0, 0, 0, 1.0)) is None and opacity((0, 0, 0, 0.4)) == 0.4
     wxyz, position = wxyz_position(np.eye(4))
     assert tuple(wxyz) == (1.0, 0.0, 0.0, 0.0) and position == (0.0, 0.0, 0.0)
+
+
+def test_a_spoofed_marker_is_left_out_with_the_reason_and_what_stood_stays(scene):
+    from dataclasses import replace
+    viewer = MarkerViewer(scene, '/spoofed')
+    good = workspace_spec(sample_workspace(load_preset('scara'), 50,
+                                           np.random.default_rng(5)), 0.01)
+    assert viewer.add(good) is None and len(viewer) == 1
+    nan_points = good.points.copy()
+    nan_points[3, 1] = np.nan
+    assert viewer.add(replace(good, points=nan_points)) == (
+        f'marker {good.ns}/{good.id}: NaN or inf in its pose, scale, colour or points')
+    assert viewer.specs[(good.ns, good.id)] is good and len(viewer) == 1
+    assert 'beyond 1e9' in viewer.add(replace(good, scale=(1e12, 1e12, 1e12)))
+    # more points than colours (the panel exited here): drawn in the one colour, as RViz does
+    fewer = replace(good, colors=np.ones((10, 4)), id=99)
+    assert viewer.add(fewer) is None and viewer.specs[(good.ns, 99)].colors is None
+    assert len(viewer) == 2

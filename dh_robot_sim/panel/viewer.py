@@ -9,10 +9,14 @@ LINE_LIST, LINE_STRIP, TRIANGLE_LIST (the cone), POINTS and TEXT_VIEW_FACING (a 
 Never imports rclpy.
 """
 
+from dataclasses import replace
+
 import numpy as np
 
-from .kinematics import matrix_to_quaternion
+from ..kinematics import matrix_to_quaternion
 
+MAX_POINTS = 1_000_000  # of one marker: the densest workspace cloud has 200,000
+MAX_TEXT = 10_000  # characters of a label
 KINDS = ('CYLINDER', 'CUBE', 'SPHERE', 'SPHERE_LIST', 'LINE_LIST', 'LINE_STRIP',
          'TRIANGLE_LIST', 'POINTS', 'TEXT_VIEW_FACING')
 
@@ -91,6 +95,25 @@ def draw(scene, name, spec):
     return None
 
 
+def marker_problem(spec):
+    """Return why a MarkerSpec cannot be drawn (non-finite or oversized), or None."""
+    name = f'marker {str(spec.ns)[:64]}/{spec.id}'
+    numbers = [np.asarray(spec.pose, dtype=float), np.asarray(spec.scale, dtype=float),
+               np.asarray(spec.color, dtype=float)]
+    for array in (spec.points, spec.colors):
+        if array is not None:
+            if len(array) > MAX_POINTS:
+                return f'{name}: {len(array):,} points, more than {MAX_POINTS:,}'
+            numbers.append(np.asarray(array, dtype=float))
+    if not all(np.all(np.isfinite(array)) for array in numbers):
+        return f'{name}: NaN or inf in its pose, scale, colour or points'
+    if max(float(np.max(np.abs(array), initial=0.0)) for array in numbers) > 1e9:
+        return f'{name}: a number beyond 1e9'
+    if spec.text is not None and len(spec.text) > MAX_TEXT:
+        return f'{name}: a text of {len(spec.text):,} characters'
+    return None
+
+
 def _points_in_place(handle, spec):
     """Give a drawn line, cloud or label ``spec``'s points or text; return whether it could."""
     if spec.kind == 'TEXT_VIEW_FACING':
@@ -121,7 +144,25 @@ class MarkerViewer:
         return f'{self._root}/{ns or "_"}/{marker_id}'
 
     def add(self, spec):
-        """Draw ``spec``, or move its drawn (ns, id) when only the pose or points changed."""
+        """
+        Draw ``spec``, or move its drawn (ns, id) when only the pose or points changed.
+
+        Return None, or why the marker was left out (what stood under its (ns, id) stays).
+        """
+        problem = marker_problem(spec)
+        if problem:
+            return problem
+        if spec.colors is not None and (spec.points is None
+                                        or len(spec.colors) != len(spec.points)):
+            spec = replace(spec, colors=None)  # as RViz: one colour for all
+        try:
+            self._add(spec)
+        except (ValueError, TypeError) as error:  # viser's own checks: the marker is left out
+            self.specs.pop((spec.ns, spec.id), None)
+            return f'marker {spec.ns}/{spec.id}: {error}'
+        return None
+
+    def _add(self, spec):
         key = (spec.ns, spec.id)
         previous = self.specs.get(key)
         self.specs[key] = spec
@@ -166,4 +207,4 @@ class MarkerViewer:
         return len(self._drawn)
 
 
-__all__ = ['draw', 'KINDS', 'MarkerViewer', 'opacity', 'rgb', 'wxyz_position']
+__all__ = ['draw', 'KINDS', 'marker_problem', 'MarkerViewer', 'opacity', 'rgb', 'wxyz_position']

@@ -12,11 +12,14 @@ import xml.etree.ElementTree as ElementTree
 
 import numpy as np
 
-from .parameters import COLUMNS, POSE_PARAMETERS
-from .robot import JOINT_TYPES, MAX_JOINTS, PRISMATIC, REVOLUTE
+from ..parameters import COLUMNS, POSE_PARAMETERS
+from ..robot import JOINT_TYPES, MAX_JOINTS, PRISMATIC, REVOLUTE
 
 DEGREE = '°'
 METER = 'm'
+MAX_DESCRIPTION = 1 << 20  # characters of a robot_description: a 100-joint URDF is ~60 kB
+MAX_NAME = 64  # characters of a joint name, as the node's joint_names allows
+MAX_SHOWN = 1e9  # largest magnitude of a number a cell or a slider takes
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,8 +50,11 @@ def joint_controls(description):
     Return a JointControl per moving joint of a URDF text, in the order of the file.
 
     A moving joint is a revolute or prismatic one with a <limit>; ValueError for text that
-    is not a URDF, naming what is wrong.
+    is not a URDF, or a joint without finite limits lower <= upper, naming what is wrong.
     """
+    if len(description) > MAX_DESCRIPTION:
+        raise ValueError(f'robot_description: {len(description):,} characters, more than '
+                         f'the {MAX_DESCRIPTION:,} a robot may have')
     try:
         root = ElementTree.fromstring(description)
     except ElementTree.ParseError as error:
@@ -60,13 +66,62 @@ def joint_controls(description):
         limit = joint.find('limit')
         if joint.get('type') not in JOINT_TYPES or limit is None:
             continue
+        name = str(joint.get('name'))[:MAX_NAME]
         try:
             lower, upper = float(limit.get('lower')), float(limit.get('upper'))
         except (TypeError, ValueError):
-            raise ValueError(f"robot_description: joint {joint.get('name')!r} has no numeric "
-                             'lower and upper limits')
-        controls.append(JointControl(joint.get('name'), joint.get('type'), lower, upper))
+            raise ValueError(f'robot_description: joint {name!r} has no numeric lower and '
+                             'upper limits')
+        if not (math.isfinite(lower) and math.isfinite(upper)
+                and abs(lower) <= MAX_SHOWN and abs(upper) <= MAX_SHOWN):
+            raise ValueError(f'robot_description: joint {name!r} has limits {lower:g} and '
+                             f'{upper:g}, not finite numbers')
+        if lower > upper:
+            raise ValueError(f'robot_description: joint {name!r} has its lower limit '
+                             f'{lower:g} above its upper {upper:g}')
+        if name in {control.name for control in controls}:
+            raise ValueError(f'robot_description: joint {name!r} comes twice')
+        if len(controls) == MAX_JOINTS:
+            raise ValueError(f'robot_description: more than {MAX_JOINTS} moving joints')
+        controls.append(JointControl(name, joint.get('type'), lower, upper))
     return controls
+
+
+def checked_joint_value(control, shown):
+    """Return a control's value from a page (° / m) as the joint's (rad / m), or None."""
+    if not _is_finite_number(shown):
+        return None
+    low, high = control.shown(control.lower), control.shown(control.upper)
+    return control.taken(min(max(float(shown), low), high))
+
+
+def _is_finite_number(value):
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and math.isfinite(value) and abs(value) <= MAX_SHOWN)
+
+
+def checked_cell(field, value):
+    """
+    Return a D-H table cell's value from a page as the Table takes it, or None if refused.
+
+    ``field``: a TableRow field, 'convention', or one of the pose triples; the value must
+    be of the cell's kind (a name of at most 64 characters, a joint type, a convention, a
+    finite number, three finite numbers), whatever a page sent.
+    """
+    if field == 'name':
+        ok = isinstance(value, str) and 0 < len(value) <= MAX_NAME
+    elif field == 'joint_type':
+        ok = value in JOINT_TYPES
+    elif field == 'convention':
+        ok = value in ('standard', 'modified')
+    elif field in POSE_PARAMETERS:
+        ok = (isinstance(value, (list, tuple)) and len(value) == 3
+              and all(map(_is_finite_number, value)))
+        value = tuple(float(v) for v in value) if ok else value
+    else:
+        ok = _is_finite_number(value)
+        value = float(value) if ok else value
+    return value if ok else None
 
 
 @dataclass(frozen=True, slots=True)
@@ -147,6 +202,11 @@ class Table:
                                  **values, exact=exact))
         exact_pose = tuple(tuple(float(v) for v in parameters.get(name) or (0.0, 0.0, 0.0))
                            for name in POSE_PARAMETERS)
+        for name, triple in zip(POSE_PARAMETERS, exact_pose):
+            if len(triple) != 3 or not all(map(math.isfinite, triple)):
+                raise ValueError(f'{name} is {list(triple)}, not three finite numbers')
+        if count > MAX_JOINTS or any(not isinstance(t, str) for t in types):
+            raise ValueError(f'joint_types is not a list of at most {MAX_JOINTS} words')
         pose = {name: tuple(math.degrees(v) if name in _ANGLE_IN_POSE else v for v in values)
                 for name, values in zip(POSE_PARAMETERS, exact_pose)}
         return cls(tuple(rows), parameters.get('convention') or 'standard', **pose,
@@ -210,5 +270,5 @@ def readout_markdown(transform, manipulability=None):
     return '\n'.join(lines)
 
 
-__all__ = ['DEGREE', 'joint_controls', 'JointControl', 'METER', 'PRISMATIC', 'readout_markdown',
-           'Table', 'TableRow']
+__all__ = ['checked_cell', 'checked_joint_value', 'DEGREE', 'joint_controls', 'JointControl',
+           'METER', 'PRISMATIC', 'readout_markdown', 'Table', 'TableRow']
