@@ -163,6 +163,21 @@ def write_parameters_file(robot_or_parameters, path, node_name='dh_sim_node', he
     return _write_atomically(parameters_yaml(robot_or_parameters, node_name, header), path)
 
 
+def _folder_of(path, create_folder):
+    """
+    Return the folder of absolute ``path``: made when missing if ``create_folder``.
+
+    A missing folder is otherwise a ValueError naming it.
+    """
+    folder = os.path.dirname(path)
+    if create_folder:
+        os.makedirs(folder, exist_ok=True)
+    elif not os.path.isdir(folder):
+        raise ValueError(f'{folder}: no such folder (~/save makes only its default folder, '
+                         '~/.ros/dh_robot_sim)')
+    return folder
+
+
 def _write_atomically(text, path, create_folder=True):
     """
     Write ``text`` to a temporary file beside ``path``, then rename it; return the path.
@@ -171,12 +186,7 @@ def _write_atomically(text, path, create_folder=True):
     ValueError naming it.
     """
     path = os.path.abspath(os.path.expanduser(path))
-    folder = os.path.dirname(path)
-    if create_folder:
-        os.makedirs(folder, exist_ok=True)
-    elif not os.path.isdir(folder):
-        raise ValueError(f'{folder}: no such folder (~/save makes only its default folder, '
-                         '~/.ros/dh_robot_sim)')
+    folder = _folder_of(path, create_folder)
     descriptor, temporary = tempfile.mkstemp(prefix='.dh_robot_sim-', suffix='.yaml', dir=folder)
     try:
         with os.fdopen(descriptor, 'w', encoding='utf-8') as stream:
@@ -277,8 +287,7 @@ def save_parameters_file(parameters, path, header, create_folder=True):
     ``create_folder``; OSError when the folder is not writable.
     """
     path = os.path.abspath(os.path.expanduser(path))
-    if not create_folder and not os.path.isdir(os.path.dirname(path)):
-        _write_atomically('', path, create_folder)  # refuses, naming the folder
+    _folder_of(path, create_folder)  # before anything is looked up inside it
     text = header + parameters_yaml(parameters, '/**')
     earlier = _earlier_save(path)
     if earlier is not None:

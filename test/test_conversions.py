@@ -6,11 +6,13 @@ from dh_robot_sim.kinematics import xyz_rpy_to_transform
 from dh_robot_sim.markers import RobotScene
 from dh_robot_sim.ros.conversions import (delete_all_marker, marker_from_spec, markers_in_view,
                                           matrix_to_pose, pose_to_matrix, spec_from_marker,
-                                          stamp_seconds, trajectory_arrays, transform_message,
+                                          stamp_seconds, trajectory_arrays,
+                                          trajectory_point_count, transform_message,
                                           update_marker)
 from geometry_msgs.msg import Pose
 from hypothesis import given, settings, strategies as st
 import numpy as np
+from rclpy.serialization import serialize_message
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -109,3 +111,17 @@ def test_trajectory_arrays_keep_names_times_and_values():
     names, times, positions, velocities = trajectory_arrays(message)
     assert names == ['joint2', 'joint1'] and times == [1.0, 2.25]
     assert positions == [[0.1, 0.2], [0.3, 0.4]] and velocities == [[], [0.0, 1.0]]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(max_size=12), st.lists(st.text(max_size=9), max_size=7),
+       st.lists(st.lists(st.floats(allow_nan=False), max_size=3), max_size=40))
+def test_the_point_count_read_from_the_bytes_is_the_message_s(frame, names, points):
+    message = JointTrajectory(joint_names=names)
+    message.header.frame_id = frame
+    message.points = [JointTrajectoryPoint(positions=p) for p in points]
+    serialized = serialize_message(message)
+    assert trajectory_point_count(serialized) == len(points)
+    assert trajectory_point_count(serialized[:4 + 8]) is None  # ends before the count
+    assert trajectory_point_count(b'\x00\x07' + serialized[2:]) is None  # not CDR
+    assert trajectory_point_count(b'') is None

@@ -632,6 +632,26 @@ def test_malformed_trajectory_is_refused_and_nothing_moves(sim, capfd):
     assert all(np.allclose(s.position, 0.0) for s in next_states(probe, 2))
 
 
+def test_a_trajectory_of_too_many_points_is_refused_before_it_is_unpacked(sim, capfd,
+                                                                          monkeypatch):
+    node, probe = sim(preset='puma560')
+    probe.spin_until(lambda: probe.states)
+    unpacked = []
+    real = node_module.deserialize_message
+    monkeypatch.setattr(node_module, 'deserialize_message',
+                        lambda *args: unpacked.append(1) or real(*args))
+    # 2001 empty points: far under the byte bound, so only the count can refuse it
+    many = trajectory_message(['joint1'], [(k + 1.0, [], []) for k in range(2001)])
+    assert len(serialize_message(many)) < MAX_TRAJECTORY_BYTES
+    probe.trajectories.publish(many)
+    spin_until_logged(probe, capfd, 'joint_trajectory refused: 2,001 points, more than the '
+                                    '2,000 a trajectory may have')
+    assert unpacked == []
+    probe.trajectories.publish(trajectory_message(['joint1'], [(0.2, [0.5], [])]))
+    assert probe.spin_until(lambda: probe.states[-1].position[0] == 0.5)
+    assert unpacked == [1]
+
+
 @pytest.mark.parametrize('preset, summary', [('stanford', 'Robot(6 joints RRPRRR, standard D-H)'),
                                              ('gen3', 'Robot(7 joints RRRRRRR, standard D-H)')])
 def test_save_writes_a_params_file_that_loads_back_to_the_identical_robot(sim, tmp_path,

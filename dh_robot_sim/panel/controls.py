@@ -61,7 +61,7 @@ def joint_controls(description):
         raise ValueError(f'robot_description is not XML: {error}')
     if root.tag != 'robot':
         raise ValueError(f'robot_description: the root element is <{root.tag}>, not <robot>')
-    controls = []
+    controls, seen = [], set()
     for joint in root.iter('joint'):
         limit = joint.find('limit')
         if joint.get('type') not in JOINT_TYPES or limit is None:
@@ -79,8 +79,9 @@ def joint_controls(description):
         if lower > upper:
             raise ValueError(f'robot_description: joint {name!r} has its lower limit '
                              f'{lower:g} above its upper {upper:g}')
-        if name in {control.name for control in controls}:
+        if name in seen:
             raise ValueError(f'robot_description: joint {name!r} comes twice')
+        seen.add(name)
         if len(controls) == MAX_JOINTS:
             raise ValueError(f'robot_description: more than {MAX_JOINTS} moving joints')
         controls.append(JointControl(name, joint.get('type'), lower, upper))
@@ -186,6 +187,8 @@ class Table:
         """
         types = list(parameters['joint_types'])
         count = len(types)
+        if count > MAX_JOINTS or any(not isinstance(t, str) for t in types):
+            raise ValueError(f'joint_types is not a list of at most {MAX_JOINTS} words')
         names = list(parameters.get('joint_names') or [f'joint{k + 1}' for k in range(count)])
         columns = {c: list(parameters.get(c) or ([0.0] * count if c == 'joint_offset' else []))
                    for c in COLUMNS}
@@ -205,8 +208,6 @@ class Table:
         for name, triple in zip(POSE_PARAMETERS, exact_pose):
             if len(triple) != 3 or not all(map(math.isfinite, triple)):
                 raise ValueError(f'{name} is {list(triple)}, not three finite numbers')
-        if count > MAX_JOINTS or any(not isinstance(t, str) for t in types):
-            raise ValueError(f'joint_types is not a list of at most {MAX_JOINTS} words')
         pose = {name: tuple(math.degrees(v) if name in _ANGLE_IN_POSE else v for v in values)
                 for name, values in zip(POSE_PARAMETERS, exact_pose)}
         return cls(tuple(rows), parameters.get('convention') or 'standard', **pose,

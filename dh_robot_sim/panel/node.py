@@ -11,10 +11,10 @@ thread through a queue and a guard condition.
 """
 
 import math
-import queue
 import time
 
 from geometry_msgs.msg import PoseStamped
+import numpy as np
 from rcl_interfaces.msg import Parameter as ParameterMessage, ParameterEvent, ParameterType
 from rcl_interfaces.srv import GetParameters, SetParameters, SetParametersAtomically
 from rclpy.node import Node
@@ -30,6 +30,7 @@ from ..kinematics import matrix_to_quaternion
 from ..parameters import ROBOT_PARAMETERS
 from ..ros.compat import quiet_publisher, quiet_subscription, take_queued
 from ..ros.conversions import pose_to_matrix, spec_from_marker
+from ..ros.helper import Handoff
 from ..ros.lifecycle import shortened
 from ..ros.node import NODE_NAME as SIMULATOR
 from ..ros.qos import LATCHED
@@ -46,8 +47,7 @@ class PanelNode(Node):
     def __init__(self, server, **kwargs):
         # No parameters of its own, and no QoS-event handlers: every entity costs each wake-up.
         super().__init__(PANEL_NAME, start_parameter_services=False, **kwargs)
-        self._work = queue.SimpleQueue()
-        self._wake = self.create_guard_condition(self._do_handed_work)
+        self.hand = Handoff(self).hand  # run work on the ROS thread, from viser's
         self._namespace = self.get_namespace()
         self.simulator = self._namespace.rstrip('/') + '/' + SIMULATOR
         self._present = None
@@ -92,20 +92,6 @@ class PanelNode(Node):
         self.create_timer(1.0 / TABLE_READS, self._read_stale_table)
         self._watch_simulator()
 
-    # ------------------------------------------------------------------ threads
-    def hand(self, work):
-        """Run ``work()`` on the ROS thread soon; callable from any thread (viser's)."""
-        self._work.put(work)
-        self._wake.trigger()
-
-    def _do_handed_work(self):
-        while True:
-            try:
-                work = self._work.get_nowait()
-            except queue.Empty:
-                return
-            work()
-
     def destroy_node(self):
         """Destroy the reader node, then this one."""
         self._reader.destroy_node()
@@ -147,12 +133,14 @@ class PanelNode(Node):
             Parameter('preset', value=name).to_parameter_msg()])
 
         def answered(done):
-            text = _parameters_text(done, f'preset {name}: the table is filled; Set builds it')
-            if not text.startswith(('no answer', '**refused**')):
+            result = done.result()
+            if result is not None and result.results and all(
+                    r.successful for r in result.results):
                 self.page.table.forget()  # until it is read again, Set sends only ~/set
                 self._table_stale = True
                 self._read_stale_table()
-            self.page.show_answer(text)
+            self.page.show_answer(_parameters_text(
+                done, f'preset {name}: the table is filled; Set builds it'))
         self._set_parameters.call_async(request).add_done_callback(answered)
 
     def set_table(self, table):
@@ -213,7 +201,7 @@ class PanelNode(Node):
             self.page.joints.show(zip(state.name, state.position))
         if self._pose is not None:
             transform = pose_to_matrix(self._pose.pose)
-            if (transform == transform).all():  # no NaN from a spoofed pose
+            if np.all(np.isfinite(transform)):  # a spoofed pose may hold NaN
                 self.page.show_pose(transform, self._manipulability)
             self._pose = None
         if self._pending_target is not None:

@@ -111,8 +111,10 @@ class Page:
         """
         room = self.robot.specs.get(('room', 0))
         key = None if room is None or room.points is None else room.points.tobytes()
+        if key is None or key == self._framed:
+            return
         view = robot_view(list(self.robot.specs.values()))
-        if key is None or key == self._framed or view is None:
+        if view is None:
             return
         self._framed = key
         centre, distance = view
@@ -132,11 +134,6 @@ class JointControls:
         self._folder = server.gui.add_folder('Joints')
         self._controls = []  # (JointControl, slider)
         self._edited_at = {}  # joint name: monotonic s of a person's last edit; viser's loop
-
-    @property
-    def names(self):
-        """Return the joint names the controls stand for."""
-        return [control.name for control, _ in self._controls]
 
     def rebuild(self, controls):
         """Replace the sliders with one per JointControl (limits checked by joint_controls)."""
@@ -223,10 +220,13 @@ class TableEditor:
                 self._gui.add_button(label).on_click(self._row_button(change))
 
     def _row_button(self, change):
+        def edit():
+            if self.table is not None:
+                self._edit(getattr(self.table, change)())
+
         def clicked(event):
             if event.client is not None:
-                self._hand(lambda: self.table is not None and self._edit(
-                    getattr(self.table, change)()))
+                self._hand(edit)
         return clicked
 
     def _preset_chosen(self, event):

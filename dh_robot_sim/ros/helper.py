@@ -10,6 +10,7 @@ and what must change the node is handed to the node's thread (``Handoff``).
 
 import queue
 import threading
+import time
 
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -62,31 +63,39 @@ class HelperThread:
 
 
 class Handoff:
-    """Run work on ``node``'s executor thread from another thread, and wait for its answer."""
+    """Run work on ``node``'s executor thread from other threads: handed, or called."""
 
     def __init__(self, node):
         self._work = queue.SimpleQueue()
         self._wake = node.create_guard_condition(self._run_handed)
 
+    def hand(self, work):
+        """Run ``work()`` on the node's thread soon; return at once."""
+        self._work.put(work)
+        self._wake.trigger()
+
     def call(self, work, timeout, stopping):
         """
-        Return ``work()`` as run on the node's thread; None if not run within ``timeout`` s.
+        Return ``work()`` as run on the node's thread; None if not begun within ``timeout`` s.
 
-        ``stopping`` (an Event) ends the wait early: the node is shutting down.
+        ``stopping`` (an Event) ends the wait early: the node is shutting down. Work not
+        begun by then never runs, so a caller told None knows nothing was done.
         """
         done = threading.Event()
         answer = []
+        turn = threading.Lock()  # held by the work while it runs, and by a caller giving up
 
         def run():
-            answer.append(work())
-            done.set()
-        self._work.put(run)
-        self._wake.trigger()
-        waited = 0.0
-        while not done.wait(STOP_WAIT) and not stopping.is_set():
-            waited += STOP_WAIT
-            if waited >= timeout:
-                break
+            with turn:
+                if not done.is_set():
+                    answer.append(work())
+                    done.set()
+        self.hand(run)
+        deadline = time.monotonic() + timeout
+        while not done.wait(STOP_WAIT):
+            if stopping.is_set() or time.monotonic() >= deadline:
+                with turn:  # waits for work already begun; work not begun is skipped
+                    done.set()
         return answer[0] if answer else None
 
     def _run_handed(self):

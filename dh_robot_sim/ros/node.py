@@ -297,10 +297,12 @@ class DhSimNode(Node):
                        f'the {MAX_TRAJECTORY_BYTES:,} a trajectory may have')
             return
         points = trajectory_point_count(serialized)
-        if points is None or points > MAX_TRAJECTORY_POINTS:
+        if points is None:
+            self._warn('joint_trajectory refused', 'not a JointTrajectory in CDR')
+            return
+        if points > MAX_TRAJECTORY_POINTS:
             self._warn('joint_trajectory refused', f'{points:,} points, more than the '
-                       f'{MAX_TRAJECTORY_POINTS:,} a trajectory may have' if points else
-                       'not a JointTrajectory in CDR')
+                       f'{MAX_TRAJECTORY_POINTS:,} a trajectory may have')
             return
         message = deserialize_message(serialized, JointTrajectory)
         if not message.points:

@@ -50,33 +50,32 @@ class ParameterServer:
                       f'{MAX_REQUEST_NAMES:,} a request may have')
         return True
 
-    def _describe(self, request, response):
-        if self._too_many('describe_parameters', len(request.names)):
-            return response
+    def _each(self, service, names, read):
+        """
+        Return ``[read(name) for name in names]``, or [] for a request that is refused.
+
+        [] too when a name is undeclared (or uninitialised), as rclpy answers.
+        """
+        if self._too_many(service, len(names)):
+            return []
         try:
-            response.descriptors = [self._node.describe_parameter(name)
-                                    for name in request.names]
-        except ParameterNotDeclaredException:
-            response.descriptors = []
+            return [read(name) for name in names]
+        except (ParameterNotDeclaredException, ParameterUninitializedException):
+            return []
+
+    def _describe(self, request, response):
+        response.descriptors = self._each('describe_parameters', request.names,
+                                          self._node.describe_parameter)
         return response
 
     def _get(self, request, response):
-        if self._too_many('get_parameters', len(request.names)):
-            return response
-        try:
-            response.values = [self._node.get_parameter(name).get_parameter_value()
-                               for name in request.names]
-        except (ParameterNotDeclaredException, ParameterUninitializedException):
-            response.values = []
+        response.values = self._each('get_parameters', request.names, lambda name: (
+            self._node.get_parameter(name).get_parameter_value()))
         return response
 
     def _get_types(self, request, response):
-        if self._too_many('get_parameter_types', len(request.names)):
-            return response
-        try:
-            response.types = [self._node.get_parameter_type(name) for name in request.names]
-        except ParameterNotDeclaredException:
-            response.types = []
+        response.types = self._each('get_parameter_types', request.names,
+                                    self._node.get_parameter_type)
         return response
 
     def _list(self, request, response):
