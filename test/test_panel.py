@@ -64,6 +64,15 @@ def wait_until(condition, timeout=STEP / 1000, probe=None):
     return condition()
 
 
+def wait_for_text(page, text, timeout=STEP):
+    """Wait until ``text`` is shown; if it is not, fail showing the paragraphs that are."""
+    try:
+        page.get_by_text(text).first.wait_for(timeout=timeout)
+    except Exception:  # playwright's TimeoutError: say what the page showed instead
+        shown = [p for p in page.locator('p').all_inner_texts() if p.strip()]
+        raise AssertionError(f'{text!r} not shown; the page shows {shown}') from None
+
+
 def close_notices(page):
     """Close viser's notifications (the software-WebGL notice) so screenshots show the view."""
     for button in page.locator('.mantine-Notification-closeButton').all():
@@ -364,7 +373,7 @@ def test_preset_then_set_draws_the_new_robot_with_its_own_joints(session):
     page.get_by_role('option', name='scara', exact=True).click()
     page.get_by_text('preset scara: the table is filled').wait_for(timeout=STEP)
     page.get_by_role('button', name='Set', exact=True).click()
-    page.get_by_text('set: Robot(4 joints').wait_for(timeout=STEP)
+    wait_for_text(page, 'set: Robot(4 joints')
     for name in scara.joint_names:
         page.locator(f'xpath=//label[normalize-space(text())="{name}"]').wait_for(timeout=STEP)
     assert session.probe.spin_until(lambda: len(session.state()) == scara.dof)
@@ -377,8 +386,10 @@ def test_a_row_added_and_set_makes_a_robot_with_one_more_joint(session):
     page.get_by_role('button', name='Add row', exact=True).click()
     row = f'Row {len(joints) + 1}: joint{len(joints) + 1}'
     page.get_by_text(row).wait_for(timeout=STEP)
+    rows = page.get_by_text(re.compile(r'^Row \d+: '))
+    assert wait_until(lambda: rows.count() == len(joints) + 1), rows.all_inner_texts()
     page.get_by_role('button', name='Set', exact=True).click()
-    page.get_by_text(f'set: Robot({len(joints) + 1} joints').wait_for(timeout=STEP)
+    wait_for_text(page, f'set: Robot({len(joints) + 1} joints')
     assert session.probe.spin_until(lambda: len(session.state()) == len(joints) + 1)
     page.get_by_role('button', name='Remove row', exact=True).click()
     page.get_by_text(row).wait_for(state='detached', timeout=STEP)

@@ -9,18 +9,15 @@ joint the page shows.
 """
 
 import math
-import time
 
 from geometry_msgs.msg import Point
 from hypothesis import given, HealthCheck, settings, strategies as st
-import msgspec
 import pytest
 import rclpy
 from ros_harness import free_port, LATCHED, PanelProcess, Probe, Simulator
 from std_msgs.msg import ColorRGBA, String
+from viser_client import ViserClient
 from visualization_msgs.msg import Marker, MarkerArray
-import websockets.sync.client
-import zstandard
 
 pytestmark = pytest.mark.ros
 
@@ -46,46 +43,17 @@ actions = st.lists(st.one_of(
     st.tuples(st.just('markers'), markers, st.just(None))), min_size=1, max_size=6)
 
 
-class Hostile:
+class Hostile(ViserClient):
     """A websocket client of the panel that knows its controls, and spoofing publishers."""
 
     def __init__(self, url, probe):
-        self.socket = websockets.sync.client.connect(
-            url.replace('http', 'ws'), subprotocols=['viser-v1.1.1'], max_size=None)
-        self.controls, self.buttons = [], []
-        self.sliders = {}  # label: uuid of the joints' sliders
-        self.values = {}  # uuid: the value the page was last told
+        super().__init__(url)
         self.description = probe.node.create_publisher(String, 'robot_description', LATCHED)
         self.markers = probe.node.create_publisher(MarkerArray, 'robot_markers', LATCHED)
 
-    def read(self, seconds):
-        """Read what the panel sends for ``seconds``: learn every control's uuid."""
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            try:
-                raw = self.socket.recv(timeout=0.1)
-            except TimeoutError:
-                continue
-            size = int.from_bytes(raw[8:16], 'little')
-            inner = zstandard.ZstdDecompressor().decompress(raw[16:16 + size])
-            for message in msgspec.msgpack.decode(inner)['messages']:
-                kind = message.get('type', '')
-                if kind == 'GuiUpdateMessage' and 'value' in message['updates']:
-                    self.values[message['uuid']] = message['updates']['value']
-                elif kind.startswith('Gui') and kind.endswith('Message') and 'uuid' in message:
-                    (self.buttons if kind == 'GuiButtonMessage' else self.controls).append(
-                        message['uuid'])
-                    if kind == 'GuiSliderMessage':
-                        self.sliders[message['props']['label']] = message['uuid']
-                        self.values[message['uuid']] = message['value']
-
-    def send(self, message):
-        self.socket.send(msgspec.msgpack.encode(message))
-
     def act(self, kind, detail, value):
         if kind == 'update' and self.controls:
-            self.send({'type': 'GuiUpdateMessage', 'uuid': self.controls[
-                detail % len(self.controls)], 'updates': {'value': value}})
+            self.set_value(self.controls[detail % len(self.controls)], value)
         elif kind == 'click' and self.buttons:
             self.send({'type': 'GuiUpdateMessage', 'uuid': self.buttons[
                 detail % len(self.buttons)], 'updates': {'value': True}})
@@ -117,10 +85,15 @@ def attacked():
         hostile = Hostile(panel.url, probe)
         hostile.read(3.0)
         assert hostile.controls and hostile.buttons
+        # The panel hears this client as it hears a browser: a slider moved moves the joint.
+        hostile.set_value(hostile.sliders['joint1'], 10.0)
+        assert probe.spin_until(lambda: probe.states and abs(
+            probe.states[-1].position[0] - math.radians(10.0)) < 1e-9, 15.0), \
+            panel.stderr()[-2000:]
         yield hostile, probe, panel
     finally:
         if hostile is not None:
-            hostile.socket.close()
+            hostile.close()
         probe.close()
         code, err = panel.stop()
         simulator.stop()

@@ -38,6 +38,7 @@ from ..ros.qos import LATCHED
 PANEL_NAME = 'dh_sim_panel'
 FOLLOW_RATE = 30.0  # Hz: controls, readout and gizmo follow the robot at most this often
 TABLE_READS = 2.0  # Hz at most of re-reading the table, however many parameter events come
+FILL_WAIT = 2.0  # s a chosen preset's table is waited for before the table is read anyway
 SERVICES = ('home', 'random', 'set', 'workspace', 'save')
 
 
@@ -57,6 +58,8 @@ class PanelNode(Node):
         self._marker_frame = None  # frame_id of the robot's markers
         self._table_stale = False  # a parameter event named the table since the last read
         self._table_read_at = -math.inf  # monotonic s of the last read
+        self._table_epoch = 0  # one more each time a chosen preset replaces the node's table
+        self._filling_since = None  # monotonic s a preset was chosen, until its table is heard
         self.scene_updated = None  # called with each robot_markers array once it is drawn
 
         quiet = quiet_subscription()
@@ -136,9 +139,11 @@ class PanelNode(Node):
             result = done.result()
             if result is not None and result.results and all(
                     r.successful for r in result.results):
+                # The node fills its table after answering: a read now could give the old
+                # one, so reads wait for the fill's parameter event, and older ones are void.
                 self.page.table.forget()  # until it is read again, Set sends only ~/set
-                self._table_stale = True
-                self._read_stale_table()
+                self._table_epoch += 1
+                self._table_stale, self._filling_since = True, time.monotonic()
             self.page.show_answer(_parameters_text(
                 done, f'preset {name}: the table is filled; Set builds it'))
         self._set_parameters.call_async(request).add_done_callback(answered)
@@ -248,24 +253,27 @@ class PanelNode(Node):
         self._table_stale = True
 
     def _on_parameter_event(self, event):
-        if event.node == self.simulator and not self._table_stale:
-            changed = list(event.new_parameters) + list(event.changed_parameters)
-            self._table_stale = any(p.name in ROBOT_PARAMETERS for p in changed)
+        if event.node != self.simulator or (self._table_stale and self._filling_since is None):
+            return
+        changed = list(event.new_parameters) + list(event.changed_parameters)
+        if any(p.name in ROBOT_PARAMETERS for p in changed):
+            self._table_stale, self._filling_since = True, None
             self._read_stale_table()  # at once after a quiet spell; else from the timer
 
     def _read_stale_table(self):
         """Read the simulator's table if a change was heard: TABLE_READS a second at most."""
         now = time.monotonic()
         if (not self._table_stale or now - self._table_read_at < 1.0 / TABLE_READS
+                or (self._filling_since is not None and now - self._filling_since < FILL_WAIT)
                 or not self._get_parameters.service_is_ready()):
             return
-        self._table_stale, self._table_read_at = False, now
-        names = list(ROBOT_PARAMETERS) + ['preset']
+        self._table_stale, self._table_read_at, self._filling_since = False, now, None
+        names, epoch = list(ROBOT_PARAMETERS) + ['preset'], self._table_epoch
         future = self._get_parameters.call_async(GetParameters.Request(names=names))
 
         def answered(done):
             result = done.result()
-            if result is None or len(result.values) != len(names):
+            if result is None or len(result.values) != len(names) or epoch != self._table_epoch:
                 return
             values = {name: Parameter.from_parameter_msg(ParameterMessage(
                 name=name, value=value)).value for name, value in zip(names, result.values)}

@@ -209,6 +209,7 @@ class TableEditor:
         self._show_answer = show_answer
         self.table = None
         self.dirty = False  # edited here since the node's table was shown
+        self._generation = 0  # one more each time the cells are rebuilt or forgotten
         self._cells = []
         self._folder = self._gui.add_folder('D-H table', expand_by_default=False)
         with self._folder:
@@ -255,6 +256,7 @@ class TableEditor:
     def forget(self):
         """Forget the table shown: the node's is being replaced (a preset was chosen)."""
         self.table, self.dirty = None, False
+        self._generation += 1
 
     def set_done(self):
         """Follow the node's table again: it took this one (~/set answered success)."""
@@ -263,6 +265,7 @@ class TableEditor:
     def _rebuild(self, table):
         """Rebuild the cells for ``table``."""
         self.table = table
+        self._generation += 1
         for handle in self._cells:
             handle.remove()
         self._cells = []
@@ -290,14 +293,21 @@ class TableEditor:
                                    field, index)
 
     def _cell(self, handle, field, row=None):
-        """Take a person's edits of ``handle`` into the table, once checked; return it."""
+        """
+        Take a person's edits of ``handle`` into the table, once checked; return it.
+
+        An edit that reaches the ROS thread after its table was replaced is dropped: it was
+        meant for that table, not for the one shown now.
+        """
+        generation = self._generation
+
         def edited(event):
             if event.client is None:
                 return
             value = checked_cell(field, handle.value)
 
             def take():
-                if self.table is None or (row is not None and row >= len(self.table.rows)):
+                if self.table is None or generation != self._generation:
                     return
                 if value is None:  # refused: the cell shows the table's value again
                     self._show_answer(f'**ignored**: {field} takes no {handle.value!r}')
