@@ -61,6 +61,8 @@ def test_an_edit_that_arrives_after_its_table_was_replaced_is_dropped(editing):
     editor, client, handed = editing
     edit_min_of_row_2(editor, client, handed, 500.0)
     editor.forget()  # a preset was chosen: its table replaces the one edited
+    client.read(0.5)
+    assert client.labelled['min (°)'] == []  # no cells of a table that is gone
     scara = preset_table('scara')
     editor.show(scara, 'scara')
     run(handed)  # the edit meant for puma560's row 2 reaches the editor only now

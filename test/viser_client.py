@@ -43,6 +43,10 @@ class ViserClient:
         kind = message.get('type', '')
         if kind == 'GuiUpdateMessage' and 'value' in message['updates']:
             self.values[message['uuid']] = message['updates']['value']
+        elif kind == 'GuiRemoveMessage':
+            for uuids in self.labelled.values():
+                if message['uuid'] in uuids:
+                    uuids.remove(message['uuid'])
         elif kind.startswith('Gui') and kind.endswith('Message') and 'uuid' in message:
             uuid = message['uuid']
             (self.buttons if kind == 'GuiButtonMessage' else self.controls).append(uuid)

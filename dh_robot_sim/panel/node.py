@@ -60,6 +60,7 @@ class PanelNode(Node):
         self._table_read_at = -math.inf  # monotonic s of the last read
         self._table_epoch = 0  # one more each time a chosen preset replaces the node's table
         self._filling_since = None  # monotonic s a preset was chosen, until its table is heard
+        self._table_event_at = -math.inf  # monotonic s of the last event naming the table
         self.scene_updated = None  # called with each robot_markers array once it is drawn
 
         quiet = quiet_subscription()
@@ -134,6 +135,7 @@ class PanelNode(Node):
         """Set the simulator's preset parameter, which fills its table (ROS thread)."""
         request = SetParameters.Request(parameters=[
             Parameter('preset', value=name).to_parameter_msg()])
+        asked_at = time.monotonic()
 
         def answered(done):
             result = done.result()
@@ -143,7 +145,10 @@ class PanelNode(Node):
                 # one, so reads wait for the fill's parameter event, and older ones are void.
                 self.page.table.forget()  # until it is read again, Set sends only ~/set
                 self._table_epoch += 1
-                self._table_stale, self._filling_since = True, time.monotonic()
+                filled = self._table_event_at > asked_at  # its event came before the answer
+                self._table_stale = True
+                self._filling_since = None if filled else time.monotonic()
+                self._read_stale_table()
             self.page.show_answer(_parameters_text(
                 done, f'preset {name}: the table is filled; Set builds it'))
         self._set_parameters.call_async(request).add_done_callback(answered)
@@ -258,6 +263,7 @@ class PanelNode(Node):
         changed = list(event.new_parameters) + list(event.changed_parameters)
         if any(p.name in ROBOT_PARAMETERS for p in changed):
             self._table_stale, self._filling_since = True, None
+            self._table_event_at = time.monotonic()
             self._read_stale_table()  # at once after a quiet spell; else from the timer
 
     def _read_stale_table(self):

@@ -254,9 +254,10 @@ class TableEditor:
         self._rebuild(table)
 
     def forget(self):
-        """Forget the table shown: the node's is being replaced (a preset was chosen)."""
+        """Forget the table shown, and its cells: the node's is being replaced (a preset)."""
         self.table, self.dirty = None, False
         self._generation += 1
+        self._remove_cells()
 
     def set_done(self):
         """Follow the node's table again: it took this one (~/set answered success)."""
@@ -266,9 +267,7 @@ class TableEditor:
         """Rebuild the cells for ``table``."""
         self.table = table
         self._generation += 1
-        for handle in self._cells:
-            handle.remove()
-        self._cells = []
+        self._remove_cells()
         gui = self._gui
         with self._folder:
             self._cells.append(self._cell(gui.add_dropdown(
@@ -291,6 +290,11 @@ class TableEditor:
                                                   f'({row.unit(field)})',
                                                   float(getattr(row, field)), step=0.001),
                                    field, index)
+
+    def _remove_cells(self):
+        for handle in self._cells:
+            handle.remove()
+        self._cells = []
 
     def _cell(self, handle, field, row=None):
         """
