@@ -14,7 +14,7 @@ VENV := .venv/$(ROS_DISTRO)
 STAMP := $(VENV)/.installed-$(ROS_DISTRO)
 REQUIREMENTS := requirements/$(ROS_DISTRO).txt requirements/common.txt
 SOURCES := $(shell find dh_robot_sim config launch resource -type f -not -name '*.pyc') \
-	setup.py setup.cfg package.xml README.md
+	scripts/dh_sim_launcher setup.py setup.cfg package.xml README.md
 ENV := source $(VENV)/bin/activate && source install/setup.bash
 PYTEST_ARGS ?=
 
@@ -30,6 +30,8 @@ $(STAMP): $(REQUIREMENTS)
 
 install/.built-$(ROS_DISTRO): $(STAMP) $(SOURCES)
 	rm -f install/.built-*
+	# the programs' first line names the venv's Python: rewritten on every build, for this distro
+	rm -rf build/dh_robot_sim/build/scripts-*
 	source $(VENV)/bin/activate && colcon build --packages-select dh_robot_sim \
 		--event-handlers console_cohesion- summary-
 	touch $@

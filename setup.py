@@ -31,13 +31,8 @@ setup(
         'panel': ['viser'],
     },
     tests_require=['pytest', 'hypothesis', 'yourdfpy', 'matplotlib', 'scipy'],
-    entry_points={
-        'console_scripts': [
-            'dh_sim_node = dh_robot_sim.ros.node:main',
-            'dh_sim_panel = dh_robot_sim.panel.main:main',
-            'dh_sim_run = dh_robot_sim.run:main',
-            'dh_sim_fk = dh_robot_sim.cli:main',
-            'dh_sim_snapshot = dh_robot_sim.snapshot:main',
-        ],
-    },
+    # Each program is scripts/dh_sim_launcher under its own name (symbolic links), installed
+    # to lib/dh_robot_sim where ros2 run finds it; it needs no sourced environment.
+    scripts=[os.path.join('scripts', name) for name in (
+        'dh_sim_node', 'dh_sim_panel', 'dh_sim_run', 'dh_sim_fk', 'dh_sim_snapshot')],
 )
