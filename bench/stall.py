@@ -8,12 +8,18 @@ each heavy operation in turn and reads the node's joint_states, each stamped whe
 published. The figure is the longest gap between two states while the operation runs,
 against the longest gap in a quiet window of the same length, same run (the baseline):
 
+- of the Puma 560: joint_trajectory at its caps (2,000 points x 6 joints, with velocities),
+  once and 20 a second; a joint_commands of 8 MB; get_parameters and describe_parameters of
+  100,000 names, list_parameters of 100,000 prefixes; set_parameters_atomically naming
+  preset 3,000 times, and 100 times (the cap); preset:= an 875 kB file, and a 32 kB one (the
+  cap); a /parameter_events flood at 200 Hz naming the node's theta, beside 3 panels;
 - ~/set of the largest robot (100 joints), from the Puma 560;
-- ~/workspace at its cap (200,000 samples) of that 100-joint arm;
+- ~/workspace at its cap (200,000 samples) of that 100-joint arm, and ~/set during it;
 - target_pose out of reach of the 100-joint arm (IK spends its whole budget);
-- joint_trajectory at its size cap (1,000 points of 100 joints: 100,000 values).
+- joint_trajectory at its size cap, of the 100-joint arm.
 
-Then SIGTERM at moments through a ~/workspace at the cap: the time to exit, and the code.
+Then SIGTERM at moments through each of: a ~/workspace at the cap, trajectories at 20 a
+second, and get_parameters of 100,000 names back to back: the time to exit, and the code.
 Goal: every gap at most about 50 ms; every exit within 1 s, code 0.
 """
 
@@ -26,13 +32,16 @@ import time
 import harness
 import numpy as np
 
-from dh_robot_sim import Robot  # noqa: I100 - after harness, which sets the ROS domain
+from dh_robot_sim import load_preset, Robot  # noqa: I100 - after harness (sets the domain)
 from dh_robot_sim.motion import MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES
 from dh_robot_sim.parameters import MAX_WORKSPACE_SAMPLES, robot_to_parameters
-from dh_robot_sim.presets import write_parameters_file
+from dh_robot_sim.presets import MAX_FILE_BYTES, write_parameters_file
 from dh_robot_sim.robot import MAX_JOINTS
+from dh_robot_sim.ros.parameter_server import MAX_REQUEST_NAMES
 from geometry_msgs.msg import PoseStamped
-from rcl_interfaces.srv import SetParameters
+from rcl_interfaces.msg import ParameterEvent
+from rcl_interfaces.srv import (DescribeParameters, GetParameters, ListParameters,
+                                SetParameters, SetParametersAtomically)
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -43,6 +52,7 @@ COMMAND_RATE = 100.0
 QUIET = 1.0  # s of the baseline window
 AFTER = 0.3  # s watched after an operation has answered
 GOAL = 0.05
+UNBOUNDED = 'joint_commands'  # the README's 'What is left'
 
 
 def largest_arm():
@@ -69,6 +79,14 @@ class Watcher(harness.Driver):
         self.targets = self.node.create_publisher(PoseStamped, 'target_pose', 10)
         self.trajectories = self.node.create_publisher(JointTrajectory, 'joint_trajectory', 10)
         self.parameters = self.node.create_client(SetParameters, 'dh_sim_node/set_parameters')
+        self.clients = {kind: self.node.create_client(kind, f'dh_sim_node/{name}')
+                        for kind, name in ((GetParameters, 'get_parameters'),
+                                           (DescribeParameters, 'describe_parameters'),
+                                           (ListParameters, 'list_parameters'),
+                                           (SetParametersAtomically,
+                                            'set_parameters_atomically'))}
+        self.commands = self.node.create_publisher(JointState, 'joint_commands', 10)
+        self.events = self.node.create_publisher(ParameterEvent, '/parameter_events', 100)
         self.triggers = {name: self.node.create_client(Trigger, f'dh_sim_node/{name}')
                          for name in ('set', 'workspace')}
 
@@ -103,6 +121,30 @@ def trigger(watcher, name):
             lambda: bool(future) and future[0].done())
 
 
+def request(watcher, kind, message):
+    """Return (action, done) that send ``message`` to the ``kind`` service and see its answer."""
+    future = []
+    return (lambda: future.append(watcher.clients[kind].call_async(message)),
+            lambda: bool(future) and future[0].done())
+
+
+def sustained(watcher, send, rate, seconds=3.0):
+    """Return (action, done) that call ``send()`` ``rate`` times a second for ``seconds``."""
+    timer, end = [], []
+
+    def action():
+        end.append(time.time() + seconds)
+        timer.append(watcher.node.create_timer(1.0 / rate, send))
+
+    def done():
+        if time.time() < end[0]:
+            return False
+        if timer:
+            watcher.node.destroy_timer(timer.pop())
+        return True
+    return action, done
+
+
 def window(seconds=2.0):
     """Return a done() for a topic: true ``seconds`` after its first call."""
     end = []
@@ -118,11 +160,12 @@ def unreachable_target():
     return message
 
 
-def largest_trajectory(arm):
+def largest_trajectory(arm, velocities=False):
     """Return a joint_trajectory of every joint at the size cap (MAX_TRAJECTORY_VALUES)."""
     message = JointTrajectory(joint_names=list(arm.joint_names))
     for index in range(min(MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES // arm.dof)):
-        point = JointTrajectoryPoint(positions=[0.001 * (index % 100)] * arm.dof)
+        point = JointTrajectoryPoint(positions=[0.001 * (index % 100)] * arm.dof,
+                                     velocities=[0.0] * arm.dof if velocities else [])
         seconds = 1.0 + 0.001 * index
         point.time_from_start.sec = int(seconds)
         point.time_from_start.nanosec = int((seconds % 1.0) * 1e9)
@@ -130,8 +173,80 @@ def largest_trajectory(arm):
     return message
 
 
+def preset_file(folder, name, size):
+    """Return the path of a .yaml preset of ``size`` bytes: the Puma 560, padded by comments."""
+    puma = write_parameters_file(puma560(), os.path.join(folder, name), node_name='/**')
+    with open(puma) as stream:
+        text = stream.read()
+    padding = size - len(text.encode())
+    with open(puma, 'w') as stream:
+        stream.write(text + ('#' * 99 + '\n') * (padding // 100) + '#' * (padding % 100))
+    return puma
+
+
+def puma560():
+    """Return the Puma 560 preset."""
+    return load_preset('puma560')
+
+
+def flooded_panels(watcher, count=3):
+    """Start ``count`` panels, wait until each is on the graph; return them."""
+    panels = [harness.Process([harness.executable('dh_sim_panel'), '--host', '127.0.0.1',
+                               '--port', str(harness.free_port())]) for _ in range(count)]
+    if not watcher.spin_until(lambda: sum(
+            name == 'dh_sim_panel' for name in watcher.node.get_node_names()) == count, 60.0):
+        harness.fail('the panels never came up')
+    watcher.spin_until(lambda: False, 3.0)  # each reads the table once
+    return panels
+
+
+def puma_operations(watcher, folder):
+    """Yield (name, gap s, seconds taken) of each heavy operation on the Puma 560."""
+    puma = puma560()
+    trajectory = largest_trajectory(puma, velocities=True)
+    points = f'{len(trajectory.points):,} points x {puma.dof} with velocities'
+    yield (f'joint_trajectory at its cap, {points}',
+           *watcher.watch(lambda: watcher.trajectories.publish(trajectory), window()))
+    yield (f'joint_trajectory, {points}, 20 a second',
+           *watcher.watch(*sustained(watcher, lambda: watcher.trajectories.publish(
+               trajectory), 20.0)))
+    huge = JointState(name=['joint1'], position=[0.1] * 1_000_000)
+    yield ('joint_commands of 8 MB (1,000,000 positions)',
+           *watcher.watch(lambda: watcher.commands.publish(huge), window()))
+    names = [f'name{k}' for k in range(100_000)]
+    yield ('get_parameters, 100,000 names', *watcher.watch(*request(
+        watcher, GetParameters, GetParameters.Request(names=names))))
+    yield ('describe_parameters, 100,000 names', *watcher.watch(*request(
+        watcher, DescribeParameters, DescribeParameters.Request(names=names))))
+    yield ('list_parameters, 100,000 prefixes', *watcher.watch(*request(
+        watcher, ListParameters, ListParameters.Request(prefixes=names))))
+    for count in (3000, MAX_REQUEST_NAMES):
+        presets = [Parameter('preset', value='puma560').to_parameter_msg()] * count
+        yield (f'set_parameters_atomically, preset {count:,} times', *watcher.watch(*request(
+            watcher, SetParametersAtomically, SetParametersAtomically.Request(
+                parameters=presets))))
+    for size, label in ((875_000, '875 kB'), (MAX_FILE_BYTES, f'{MAX_FILE_BYTES >> 10} kB')):
+        path = preset_file(folder, f'preset_{size}.yaml', size)
+        yield (f'preset:= a file of {label}', *watcher.watch(*request(
+            watcher, SetParametersAtomically, SetParametersAtomically.Request(
+                parameters=[Parameter('preset', value=path).to_parameter_msg()]))))
+    panels = flooded_panels(watcher)
+    try:
+        theta = Parameter('theta', value=[0.0] * puma.dof).to_parameter_msg()
+        event = ParameterEvent(node='/dh_sim_node', changed_parameters=[theta])
+        before = sum(panel.cpu_seconds() for panel in panels)
+        gap, took = watcher.watch(*sustained(watcher, lambda: watcher.events.publish(event),
+                                             200.0, 5.0))
+        cpu = sum(panel.cpu_seconds() for panel in panels) - before
+        yield (f'/parameter_events at 200 Hz, 3 panels ({cpu:.1f} s CPU in {took:.0f} s)',
+               gap, took)
+    finally:
+        for panel in panels:
+            panel.stop()
+
+
 def operations(watcher, arm):
-    """Yield (name, gap s, seconds taken) of each heavy operation."""
+    """Yield (name, gap s, seconds taken) of each heavy operation of the 100-joint arm."""
     table = [Parameter(name, value=value).to_parameter_msg()
              for name, value in robot_to_parameters(arm).items()]
     answer = watcher.call(watcher.parameters, SetParameters.Request(parameters=table))
@@ -140,6 +255,16 @@ def operations(watcher, arm):
     yield ('~/set of the 100-joint arm', *watcher.watch(*trigger(watcher, 'set')))
     yield (f'~/workspace, {MAX_WORKSPACE_SAMPLES:,} samples',
            *watcher.watch(*trigger(watcher, 'workspace')))
+    times = []  # when ~/set was asked, when it answered
+
+    def set_during_workspace():
+        watcher.triggers['workspace'].call_async(Trigger.Request())
+        watcher.spin_until(lambda: False, 0.3)
+        times.append(time.time())
+        watcher.triggers['set'].call_async(Trigger.Request()).add_done_callback(
+            lambda _: times.append(time.time()))
+    gap, _ = watcher.watch(set_during_workspace, lambda: len(times) == 2)
+    yield ('~/set 0.3 s into that ~/workspace (its answer took)', gap, times[1] - times[0])
     target = unreachable_target()
     yield ('target_pose out of reach', *watcher.watch(
         lambda: watcher.targets.publish(target), window()))
@@ -148,8 +273,27 @@ def operations(watcher, arm):
            *watcher.watch(lambda: watcher.trajectories.publish(trajectory), window()))
 
 
-def signal_times(params_file, delays):
-    """Yield (delay, exit seconds, code, traceback?) of SIGTERM ``delay`` s into ~/workspace."""
+def start_workspace(watcher, arm):
+    watcher.triggers['workspace'].call_async(Trigger.Request())
+
+
+def start_trajectories(watcher, arm):
+    trajectory = largest_trajectory(arm)
+    watcher.node.create_timer(0.05, lambda: watcher.trajectories.publish(trajectory))
+
+
+def start_parameter_reads(watcher, arm):
+    names = GetParameters.Request(names=[f'name{k}' for k in range(100_000)])
+    watcher.node.create_timer(0.05, lambda: watcher.clients[GetParameters].call_async(names))
+
+
+LOADS = ((f'a ~/workspace at its cap ({MAX_WORKSPACE_SAMPLES:,} samples)', start_workspace),
+         ('joint_trajectory at its cap, 20 a second', start_trajectories),
+         ('get_parameters of 100,000 names, 20 a second', start_parameter_reads))
+
+
+def signal_times(params_file, arm, start_load, delays):
+    """Yield (delay, exit seconds, code, traceback?) of SIGTERM ``delay`` s into a load."""
     for delay in delays:
         simulator = harness.Process.simulator(
             '--params-file', params_file, '-p', f'workspace_samples:={MAX_WORKSPACE_SAMPLES}')
@@ -158,7 +302,7 @@ def signal_times(params_file, delays):
             client = watcher.triggers['workspace']
             if not watcher.spin_until(client.service_is_ready, 30.0):
                 harness.fail('~/workspace never appeared')
-            client.call_async(Trigger.Request())
+            start_load(watcher, arm)
             watcher.spin_until(lambda: False, delay)
             start = time.monotonic()
             simulator.popen.send_signal(signal.SIGTERM)
@@ -184,8 +328,9 @@ def main():
         if not watcher.spin_until(lambda: len(watcher.stamps) > 50, 60.0):
             harness.fail('no joint_states under the 100 Hz command stream')
         baseline = watcher.quiet()
-        for name, gap, took in operations(watcher, arm):
-            results.append((name, gap, took))
+        with tempfile.TemporaryDirectory() as folder:
+            results.extend(puma_operations(watcher, folder))
+        results.extend(operations(watcher, arm))
         baseline_after = watcher.quiet()
     finally:
         watcher.close()
@@ -194,18 +339,23 @@ def main():
     print(f'Longest joint_states gap under {COMMAND_RATE:.0f} Hz commands; quiet baseline '
           f'{1e3 * baseline:.1f} ms (puma560), {1e3 * baseline_after:.1f} ms (100 joints):')
     for name, gap, took in results:
-        print(f'  {name:<40} {1e3 * gap:7.1f} ms ({gap / baseline_after:4.1f}x quiet; '
-              f'the operation took {took:.2f} s)')
-        if gap > GOAL:
+        print(f'  {name:<64} {1e3 * gap:7.1f} ms ({gap / baseline:4.1f}x quiet; '
+              f'{took:.2f} s)')
+        if name.startswith(UNBOUNDED):  # unpacked by rclpy before the node sees it
+            print(f'    (not bounded by the node: {1e3 * (gap - baseline) / 8:.1f} ms per MB '
+                  'over the quiet gap)')
+        elif gap > GOAL:
             failed.append(name)
     with tempfile.TemporaryDirectory() as folder:
         path = write_parameters_file(arm, os.path.join(folder, 'arm.yaml'), node_name='/**')
-        print('SIGTERM during ~/workspace at the cap (100 joints):')
-        for delay, seconds, code, traceback in signal_times(path, (0.2, 0.8, 1.4, 2.0, 2.6)):
-            print(f'  {delay:.1f} s in: exit code {code} after {seconds:.3f} s'
-                  + (', with a traceback' if traceback else ''))
-            if code != 0 or traceback or seconds > 1.0:
-                failed.append(f'SIGTERM at {delay} s')
+        for load, start_load in LOADS:
+            print(f'SIGTERM during {load} (100 joints):')
+            for delay, seconds, code, traceback in signal_times(path, arm, start_load,
+                                                                (0.2, 0.8, 1.4, 2.0)):
+                print(f'  {delay:.1f} s in: exit code {code} after {seconds:.3f} s'
+                      + (', with a traceback' if traceback else ''))
+                if code != 0 or traceback or seconds > 1.0:
+                    failed.append(f'SIGTERM at {delay} s during {load}')
     print(f'goal: every gap <= {1e3 * GOAL:.0f} ms, every exit <= 1 s with code 0: '
           + ('met' if not failed else 'NOT met by ' + ', '.join(failed)))
     return 0
