@@ -16,6 +16,7 @@ import numpy as np
 from ..kinematics import matrix_to_quaternion
 
 MAX_POINTS = 1_000_000  # of one marker: the densest workspace cloud has 200,000
+MAX_COORDINATE = 1e9  # the largest number (m, or a colour) a marker may carry
 MAX_TEXT = 10_000  # characters of a label
 KINDS = ('CYLINDER', 'CUBE', 'SPHERE', 'SPHERE_LIST', 'LINE_LIST', 'LINE_STRIP',
          'TRIANGLE_LIST', 'POINTS', 'TEXT_VIEW_FACING')
@@ -98,20 +99,21 @@ def draw(scene, name, spec):
 def marker_problem(spec):
     """Return why a MarkerSpec cannot be drawn (non-finite or oversized), or None."""
     name = f'marker {str(spec.ns)[:64]}/{spec.id}'
-    numbers = [np.asarray(spec.pose, dtype=float), np.asarray(spec.scale, dtype=float),
-               np.asarray(spec.color, dtype=float)]
     for array in (spec.points, spec.colors):
-        if array is not None:
-            if len(array) > MAX_POINTS:
-                return f'{name}: {len(array):,} points, more than {MAX_POINTS:,}'
-            numbers.append(np.asarray(array, dtype=float))
-    if not all(np.all(np.isfinite(array)) for array in numbers):
-        return f'{name}: NaN or inf in its pose, scale, colour or points'
-    if max(float(np.max(np.abs(array), initial=0.0)) for array in numbers) > 1e9:
-        return f'{name}: a number beyond 1e9'
+        if array is not None and len(array) > MAX_POINTS:
+            return f'{name}: {len(array):,} points, more than {MAX_POINTS:,}'
     if spec.text is not None and len(spec.text) > MAX_TEXT:
         return f'{name}: a text of {len(spec.text):,} characters'
-    return None
+    numbers = [np.asarray(spec.pose, dtype=float), np.asarray(spec.scale, dtype=float),
+               np.asarray(spec.color, dtype=float)] + [
+        np.asarray(array, dtype=float) for array in (spec.points, spec.colors)
+        if array is not None]
+    # NaN fails every comparison, so one test per array finds NaN, inf and the too large
+    if all((np.abs(array) <= MAX_COORDINATE).all() for array in numbers):
+        return None
+    if not all(np.isfinite(array).all() for array in numbers):
+        return f'{name}: NaN or inf in its pose, scale, colour or points'
+    return f'{name}: a number beyond 1e9'
 
 
 def _points_in_place(handle, spec):
