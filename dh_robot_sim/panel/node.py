@@ -27,7 +27,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 from .controls import joint_controls, Table
 from .page import Page
 from ..kinematics import matrix_to_quaternion
-from ..parameters import ROBOT_PARAMETERS
+from ..parameters import ROBOT_PARAMETERS, to_radians
+from ..presets import preset_parameters
 from ..ros.compat import quiet_publisher, quiet_subscription, take_queued
 from ..ros.conversions import pose_to_matrix, spec_from_marker
 from ..ros.helper import Handoff
@@ -38,7 +39,6 @@ from ..ros.qos import LATCHED
 PANEL_NAME = 'dh_sim_panel'
 FOLLOW_RATE = 30.0  # Hz: controls, readout and gizmo follow the robot at most this often
 TABLE_READS = 2.0  # Hz at most of re-reading the table, however many parameter events come
-FILL_WAIT = 2.0  # s a chosen preset's table is waited for before the table is read anyway
 SERVICES = ('home', 'random', 'set', 'workspace', 'save')
 
 
@@ -59,7 +59,7 @@ class PanelNode(Node):
         self._table_stale = False  # a parameter event named the table since the last read
         self._table_read_at = -math.inf  # monotonic s of the last read
         self._table_epoch = 0  # one more each time a chosen preset replaces the node's table
-        self._filling_since = None  # monotonic s a preset was chosen, until its table is heard
+        self._awaiting_fill = False  # a preset was chosen; no read until its table is heard
         self._table_event_at = -math.inf  # monotonic s of the last event naming the table
         self.scene_updated = None  # called with each robot_markers array once it is drawn
 
@@ -143,15 +143,25 @@ class PanelNode(Node):
                     r.successful for r in result.results):
                 # The node fills its table after answering: a read now could give the old
                 # one, so reads wait for the fill's parameter event, and older ones are void.
-                self.page.table.forget()  # until it is read again, Set sends only ~/set
+                # Meanwhile the page shows the preset's table as the node will fill it.
+                self.page.table.forget()
+                self._show_preset_table(name)
                 self._table_epoch += 1
                 filled = self._table_event_at > asked_at  # its event came before the answer
                 self._table_stale = True
-                self._filling_since = None if filled else time.monotonic()
+                self._awaiting_fill = not filled
                 self._read_stale_table()
             self.page.show_answer(_parameters_text(
                 done, f'preset {name}: the table is filled; Set builds it'))
         self._set_parameters.call_async(request).add_done_callback(answered)
+
+    def _show_preset_table(self, name):
+        """Show built-in preset ``name``'s table, as the node fills it from the same file."""
+        try:
+            self.page.table.show(Table.from_parameters(to_radians(preset_parameters(name))),
+                                 name)
+        except (OSError, KeyError, TypeError, ValueError) as error:  # until the node's is read
+            self._refused(f'preset {name}: {error}')
 
     def set_table(self, table):
         """Set: the cells as parameters, atomically; then ~/set. Show the refusal if any."""
@@ -185,7 +195,7 @@ class PanelNode(Node):
             self._present = present
             self.page.status.content = (f'connected to {self.simulator}' if present else
                                         f'waiting for {SIMULATOR} in {self._namespace}')
-            self._table_stale = present
+            self._table_stale, self._awaiting_fill = present, False
 
     def _take_streams(self):
         """Take the latest joint_states, end_effector_pose and manipulability, if any came."""
@@ -258,11 +268,11 @@ class PanelNode(Node):
         self._table_stale = True
 
     def _on_parameter_event(self, event):
-        if event.node != self.simulator or (self._table_stale and self._filling_since is None):
+        if event.node != self.simulator or (self._table_stale and not self._awaiting_fill):
             return
         changed = list(event.new_parameters) + list(event.changed_parameters)
         if any(p.name in ROBOT_PARAMETERS for p in changed):
-            self._table_stale, self._filling_since = True, None
+            self._table_stale, self._awaiting_fill = True, False
             self._table_event_at = time.monotonic()
             self._read_stale_table()  # at once after a quiet spell; else from the timer
 
@@ -270,10 +280,10 @@ class PanelNode(Node):
         """Read the simulator's table if a change was heard: TABLE_READS a second at most."""
         now = time.monotonic()
         if (not self._table_stale or now - self._table_read_at < 1.0 / TABLE_READS
-                or (self._filling_since is not None and now - self._filling_since < FILL_WAIT)
+                or self._awaiting_fill
                 or not self._get_parameters.service_is_ready()):
             return
-        self._table_stale, self._table_read_at, self._filling_since = False, now, None
+        self._table_stale, self._table_read_at = False, now
         names, epoch = list(ROBOT_PARAMETERS) + ['preset'], self._table_epoch
         future = self._get_parameters.call_async(GetParameters.Request(names=names))
 
