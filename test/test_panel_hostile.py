@@ -10,6 +10,8 @@ joint the page shows.
 
 import math
 
+from dh_robot_sim import load_preset
+from dh_robot_sim.parameters import robot_to_parameters
 from geometry_msgs.msg import Point
 from hypothesis import given, HealthCheck, settings, strategies as st
 import pytest
@@ -20,6 +22,11 @@ from viser_client import ViserClient
 from visualization_msgs.msg import Marker, MarkerArray
 
 pytestmark = pytest.mark.ros
+
+PUMA = load_preset('puma560')
+# an empty list (joint_offset: zeros) has no parameter type, so it is written out
+PUMA_TABLE = {name: value if value != [] else [0.0] * PUMA.dof
+              for name, value in robot_to_parameters(PUMA).items()}
 
 values = st.one_of(st.none(), st.booleans(), st.integers(-10 ** 15, 10 ** 15), st.floats(),
                    st.text(max_size=80), st.lists(st.floats(), max_size=4),
@@ -71,11 +78,13 @@ class Hostile(ViserClient):
 
 
 @pytest.fixture(scope='module')
-def attacked():
+def attacked(tmp_path_factory):
     """Yield (hostile client, probe, panel) of one node and one panel, stopped after."""
     context = rclpy.Context()
     rclpy.init(context=context)
-    simulator = Simulator('-p', 'preset:=puma560')
+    # the page's Save button writes there, never into the home folder of whoever runs this
+    saves = tmp_path_factory.mktemp('saves') / 'saved.yaml'
+    simulator = Simulator('-p', 'preset:=puma560', '-p', f'save_path:={saves}')
     panel = PanelProcess(free_port())
     probe = Probe(context)
     hostile = None
@@ -110,8 +119,11 @@ def test_no_page_message_or_spoofed_topic_ends_the_panel(attacked, actions, join
         hostile.act(kind, detail, value)
     hostile.read(0.3)
     assert panel.process.poll() is None, panel.stderr()[-3000:]
-    # The real node publishes its robot again (~/set), and a probe moves joint1: the page
-    # shows joint1's slider at the node's value, in degrees.
+    # The page's Set may have taken any table into the node's parameters, as any peer may
+    # (only ~/set checks it): the probe sets the Puma 560's again, and the node publishes it
+    # (~/set). Then a probe moves joint1: the page shows joint1's slider at the node's
+    # value, in degrees.
+    assert all(result.successful for result in probe.set_parameters(**PUMA_TABLE))
     assert probe.call('set').success
     hostile.read(0.5)
     probe.send(['joint1'], [joint1])
