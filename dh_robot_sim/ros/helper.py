@@ -16,7 +16,6 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 STOP_WAIT = 0.2  # s that stop() waits for a callback in progress
-STOP_JOIN = 0.5  # s that stop() then waits for the thread, idle, to leave rcl's wait
 
 
 class HelperStopped(Exception):
@@ -57,9 +56,8 @@ class HelperThread:
         daemon, left to end with the process.
         """
         self.stopping.set()
-        # A thread left in rcl's wait when the process ends can abort it (std::terminate).
         if self._executor.shutdown(timeout_sec=STOP_WAIT):
-            self._thread.join(STOP_JOIN)
+            self._thread.join(STOP_WAIT)
         if not self._thread.is_alive():
             self.node.destroy_node()
 
