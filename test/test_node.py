@@ -14,7 +14,8 @@ from dh_robot_sim.parameters import (parameter_problem, PARAMETERS, robot_from_p
 from dh_robot_sim.presets import write_parameters_file
 from dh_robot_sim.ros import node as node_module
 from dh_robot_sim.ros.conversions import matrix_to_pose, pose_to_matrix
-from dh_robot_sim.ros.node import DhSimNode, StartupError
+from dh_robot_sim.ros.lifecycle import StartupError
+from dh_robot_sim.ros.node import DhSimNode
 from dh_robot_sim.urdf import robot_to_urdf
 from geometry_msgs.msg import PoseStamped
 from hypothesis import given, settings, strategies as st

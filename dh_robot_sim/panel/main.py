@@ -12,7 +12,7 @@ from rclpy.logging import get_logger
 from rclpy.utilities import remove_ros_args
 
 from .node import PANEL_NAME, PanelNode
-from ..ros.lifecycle import init_or_report, shortened, spin_until_shutdown
+from ..ros.lifecycle import init_or_report, run_node, shortened
 
 LOOPBACK = ('127.0.0.1', 'localhost', '::1')
 
@@ -49,9 +49,8 @@ def main(args=None):
                        throttle_duration_sec=1.0)
     server.get_event_loop().call_soon_threadsafe(
         server.get_event_loop().set_exception_handler, refused)
-    node = None
-    try:
-        node = PanelNode(server)
+
+    def started(node):  # say where the page is, and what is risky about it
         if server.get_port() != options.port:
             logger.warning(f'port {options.port} is in use; serving on {server.get_port()}')
         if options.host not in LOOPBACK:
@@ -60,15 +59,7 @@ def main(args=None):
         host = options.host if ':' not in options.host else f'[{options.host}]'
         print(f'{PANEL_NAME}: open http://{host}:{server.get_port()} for {node.simulator}',
               flush=True)
-        spin_until_shutdown(node)
-    except KeyboardInterrupt:  # Ctrl-C while the page was still being built
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        server.stop()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(PANEL_NAME, lambda: PanelNode(server), started, server.stop)
 
 
 if __name__ == '__main__':

@@ -7,7 +7,7 @@ interface: robot_markers, workspace_markers, robot_description and the state str
 joint_commands, target_pose, the services and the parameter services out. What arrives
 is checked before the page shows it: a message the panel cannot show is a note on the
 page, and the last good state stays. Work from viser's threads is handed to the ROS
-thread through a queue and a guard condition.
+thread (``helper.Handoff``).
 """
 
 import math

@@ -10,8 +10,13 @@ import sys
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.logging import get_logger
 
 LOG_LENGTH = 300  # characters of a logged line: a peer's long list or string is cut
+
+
+class StartupError(Exception):
+    """The program cannot start with these parameters; the message says why, in one line."""
 
 
 def shortened(text, limit=LOG_LENGTH):
@@ -42,4 +47,33 @@ def spin_until_shutdown(node):
             raise
 
 
-__all__ = ['init_or_report', 'LOG_LENGTH', 'shortened', 'spin_until_shutdown']
+def run_node(program, make_node, started=None, stopped=None):
+    """
+    Spin the node ``make_node()`` builds until Ctrl-C or SIGTERM; return the exit code.
+
+    ``started(node)`` runs once it is built. A StartupError from either is one error line
+    and code 1; Ctrl-C while it is built ends it quietly. Then the node is destroyed,
+    ``stopped()`` runs, and rclpy is shut down.
+    """
+    node = None
+    try:
+        node = make_node()
+        if started is not None:
+            started(node)
+        spin_until_shutdown(node)
+    except StartupError as error:
+        get_logger(program).error(str(error))
+        return 1
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if stopped is not None:
+            stopped()
+        rclpy.try_shutdown()
+    return 0
+
+
+__all__ = ['init_or_report', 'LOG_LENGTH', 'run_node', 'shortened', 'spin_until_shutdown',
+           'StartupError']

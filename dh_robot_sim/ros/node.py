@@ -14,8 +14,6 @@ import time
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-import rclpy
-from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
@@ -27,7 +25,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .compat import guard_clock, quiet_publisher, quiet_subscription, take_queued
 from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count
-from .lifecycle import init_or_report, shortened, spin_until_shutdown
+from .lifecycle import init_or_report, run_node, shortened, StartupError
 from .marker_publisher import MarkerPublisher
 from .parameter_server import ParameterServer
 from .qos import COMMAND_QUEUE_DEPTH, DEFAULT_DEPTH, LATCHED
@@ -45,10 +43,6 @@ from ..urdf import robot_to_urdf, root_link_problem
 NODE_NAME = 'dh_sim_node'
 WARN_PERIOD = 1.0
 IK_TIME_BUDGET = 0.04  # s of CPU time searching for a target_pose, so commands keep flowing
-
-
-class StartupError(Exception):
-    """The node cannot start with these parameters; the message says why, in one line."""
 
 
 class DhSimNode(Node):
@@ -229,8 +223,14 @@ class DhSimNode(Node):
             self._move_to(q)
 
     def _warn(self, kind, detail):
-        """Log ``kind: detail`` as a warning, at most once a WARN_PERIOD for each kind."""
+        """
+        Log ``kind: detail`` as a warning, at most once a WARN_PERIOD for each kind.
+
+        ``detail`` may be a function giving it, so that a line throttled away costs the
+        command path nothing to write.
+        """
         if self._due(kind):
+            detail = detail() if callable(detail) else detail
             self.get_logger().warning(shortened(f'{kind}: {detail}'))
 
     def _info(self, kind, detail):
@@ -266,10 +266,11 @@ class DhSimNode(Node):
             self._warn('joint_commands refused', refusal)
             return
         if outcome.unknown_names:
-            self._warn('joint_commands', 'skipped unknown joint(s) '
+            self._warn('joint_commands', lambda: 'skipped unknown joint(s) '
                        + ', '.join(outcome.unknown_names))
         if outcome.clamped:
-            self._warn('joint_commands clamped to the limits', outcome.clamp_report(self.robot))
+            self._warn('joint_commands clamped to the limits',
+                       lambda: outcome.clamp_report(self.robot))
         self._command_to(outcome.q)
 
     def _on_target_pose(self, message):
@@ -416,20 +417,7 @@ def main(args=None):
     """Run dh_sim_node until Ctrl-C or SIGTERM; return 0, or 1 for a bad start-up robot."""
     if not init_or_report(NODE_NAME, args):
         return 1
-    node = None
-    try:
-        node = DhSimNode()
-        spin_until_shutdown(node)
-    except StartupError as error:
-        get_logger(NODE_NAME).error(str(error))
-        return 1
-    except KeyboardInterrupt:  # Ctrl-C while the node was still being built
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(NODE_NAME, DhSimNode)
 
 
 if __name__ == '__main__':
