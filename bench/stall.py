@@ -114,18 +114,21 @@ class Watcher(harness.Driver):
         return self.longest_gap(start, time.time())
 
 
+def call(client, message):
+    """Return (action, done) that send ``message`` to ``client``'s service and see its answer."""
+    future = []
+    return (lambda: future.append(client.call_async(message)),
+            lambda: bool(future) and future[0].done())
+
+
 def trigger(watcher, name):
     """Return (action, done) that call ~/<name> and see its answer."""
-    future = []
-    return (lambda: future.append(watcher.triggers[name].call_async(Trigger.Request())),
-            lambda: bool(future) and future[0].done())
+    return call(watcher.triggers[name], Trigger.Request())
 
 
 def request(watcher, kind, message):
     """Return (action, done) that send ``message`` to the ``kind`` service and see its answer."""
-    future = []
-    return (lambda: future.append(watcher.clients[kind].call_async(message)),
-            lambda: bool(future) and future[0].done())
+    return call(watcher.clients[kind], message)
 
 
 def sustained(watcher, send, rate, seconds=3.0):

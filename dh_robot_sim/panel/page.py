@@ -3,8 +3,9 @@ dh_sim_panel's page on a viser server: the layout, the joints, the D-H table and
 
 Plain parts, without rclpy: ``Page`` takes ``hand(work)``, which runs ``work()`` on the ROS
 thread, and ``simulator``, what the page asks of the simulator (``command``, ``call``,
-``choose_preset``, ``set_table``, ``target``), and is told what the simulator publishes
-(``show_joints``, ``follow``, ``show_table``, ``apply_markers``). Every value a page sends
+``choose_preset``, ``target``), and is told what the simulator publishes and answers
+(``joints.rebuild`` and ``joints.show``, ``show_pose``, ``table.show``, ``apply_markers``,
+``show_answer``, ``show_note``). Every value a page sends
 is checked before it is used, as if it came from a hostile peer: a browser, or a
 hand-made websocket client, may send anything.
 """
