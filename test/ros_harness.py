@@ -150,7 +150,14 @@ _PR_SET_PDEATHSIG = 1
 
 
 def end_with_parent():
-    """In a child before exec: have Linux send it SIGTERM when the test process dies."""
+    """
+    In a child before exec: have Linux send it SIGTERM when the test process dies.
+
+    SIGINT and SIGTERM are given their default actions, as a terminal's program has them;
+    a test run started in the background would otherwise pass on SIGINT ignored.
+    """
+    for number in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(number, signal.SIG_DFL)
     ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
 
 

@@ -2,6 +2,7 @@
 
 import signal
 import subprocess
+import time
 
 from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.parameters import MAX_WORKSPACE_SAMPLES
@@ -194,3 +195,19 @@ def test_sim_time_from_start_up_refuses_a_negative_or_backward_clock(simulators,
     code, err = simulator.stop()
     assert code == 0 and 'Traceback' not in err, err[-3000:]
     assert '/clock refused: -5 s 0 ns is not a time' in err and err.count('/clock refused') < 20
+
+
+# From the exec to Python's own handler (about 0.1 s) a signal still ends the process the
+# kernel's way; from then on the launcher, and then rclpy, make it an ending with code 0.
+SIGNAL_DELAYS = (0.05, 0.15, 0.25, 0.35, 0.5, 0.7, 1.0, 1.5, 2.5)  # s after the start
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_a_signal_at_any_moment_of_start_up_or_run_ends_the_node_cleanly(simulators, sig):
+    """Ctrl-C or SIGTERM while modules load, while the node is built, or while it runs."""
+    for delay in SIGNAL_DELAYS:
+        simulator = simulators('-p', 'preset:=puma560')
+        time.sleep(delay)
+        code, err = simulator.stop(sig, timeout=5.0)
+        assert code == 0 or (code == -sig and err == ''), (delay, code, err[-3000:])
+        assert 'Traceback' not in err and 'terminate' not in err, (delay, err[-3000:])

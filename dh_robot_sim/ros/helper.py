@@ -15,7 +15,8 @@ import time
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
-STOP_WAIT = 0.2  # s that stop() waits for a callback in progress
+STOP_WAIT = 0.2  # s between a waiting caller's looks at whether to give up
+STOP_JOIN = 0.5  # s that stop() waits for a callback in progress to end
 
 
 class HelperStopped(Exception):
@@ -30,9 +31,13 @@ class HelperThread:
         self.node = Node(f'_{node.get_name()}_{role}', namespace=node.get_namespace(),
                          context=node.context, use_global_arguments=False,
                          start_parameter_services=False)
+        # stop() wakes the thread with this, and destroys it only once the thread has left
+        # rcl's wait: rclpy's Executor.shutdown destroys its own guard conditions at once,
+        # and a thread then building its wait set waits with no way to wake.
+        self._wake = self.node.create_guard_condition(lambda: None)
         self._executor = SingleThreadedExecutor(context=node.context)
         self._executor.add_node(self.node)
-        self._thread = threading.Thread(target=self._spin, name=role, daemon=True)
+        self._thread = _HelperSpin(target=self._spin, name=role, daemon=True)
 
     def start(self):
         """Start spinning, once the helper's services are created."""
@@ -40,7 +45,8 @@ class HelperThread:
 
     def _spin(self):
         try:
-            self._executor.spin()
+            while not self.stopping.is_set() and self.node.context.ok():
+                self._executor.spin_once()
         except (ExternalShutdownException, HelperStopped):
             pass
         except Exception:  # noqa: B902 - a handle destroyed under a stopping thread, or
@@ -50,16 +56,35 @@ class HelperThread:
 
     def stop(self):
         """
-        Stop the thread and destroy the helper node.
+        Stop the thread and destroy the helper node; return True if the thread has ended.
 
-        A callback in progress is given STOP_WAIT; a thread still busy after it is a
-        daemon, left to end with the process.
+        A callback in progress is given STOP_JOIN. A thread still busy after it is a daemon,
+        left to end with the process (see helpers_alive).
         """
         self.stopping.set()
-        if self._executor.shutdown(timeout_sec=STOP_WAIT):
-            self._thread.join(STOP_WAIT)
-        if not self._thread.is_alive():
-            self.node.destroy_node()
+        if self._thread.ident is not None:  # started
+            self._wake.trigger()
+            self._thread.join(STOP_JOIN)
+        if self._thread.is_alive():
+            return False
+        self._executor.shutdown(timeout_sec=0)
+        self.node.destroy_node()
+        return True
+
+
+def helpers_alive():
+    """
+    Return True if a helper's thread still runs: one busy past STOP_JOIN, or never stopped.
+
+    Such a thread, woken in rcl's wait as the interpreter ends, aborts the process
+    (std::terminate); a program ends with os._exit instead (scripts/dh_sim_launcher).
+    """
+    return any(isinstance(thread, _HelperSpin) and thread.is_alive()
+               for thread in threading.enumerate())
+
+
+class _HelperSpin(threading.Thread):
+    """The thread of a HelperThread, told apart by helpers_alive()."""
 
 
 class Handoff:
@@ -107,4 +132,5 @@ class Handoff:
             work()
 
 
-__all__ = ['Handoff', 'HelperStopped', 'HelperThread', 'STOP_WAIT']
+__all__ = ['Handoff', 'helpers_alive', 'HelperStopped', 'HelperThread', 'STOP_JOIN',
+           'STOP_WAIT']

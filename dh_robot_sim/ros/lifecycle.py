@@ -52,9 +52,10 @@ def run_node(program, make_node, started=None, stopped=None):
     Spin the node ``make_node()`` builds until Ctrl-C or SIGTERM; return the exit code.
 
     ``started(node)`` runs once it is built. A StartupError from either is one error line
-    and code 1; Ctrl-C while it is built ends it quietly. Then the node is destroyed,
-    ``stopped()`` runs, and rclpy is shut down.
+    and code 1; Ctrl-C or SIGTERM while it is built ends it quietly. Then the node is
+    destroyed, ``stopped()`` runs, and rclpy is shut down.
     """
+    sys.unraisablehook = _quiet_once_ended
     node = None
     try:
         node = make_node()
@@ -66,6 +67,9 @@ def run_node(program, make_node, started=None, stopped=None):
         return 1
     except KeyboardInterrupt:
         pass
+    except Exception:  # noqa: B902 - rcl's error when a signal ends the context mid-build
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
@@ -73,6 +77,16 @@ def run_node(program, make_node, started=None, stopped=None):
             stopped()
         rclpy.try_shutdown()
     return 0
+
+
+def _quiet_once_ended(unraisable):
+    """
+    Report an error raised in a finalizer, unless a signal has ended the context.
+
+    rclpy objects that a signal left half-built raise one when they are collected.
+    """
+    if rclpy.ok():
+        sys.__unraisablehook__(unraisable)
 
 
 __all__ = ['init_or_report', 'LOG_LENGTH', 'run_node', 'shortened', 'spin_until_shutdown',

@@ -51,6 +51,14 @@ class DhSimNode(Node):
     def __init__(self, **kwargs):
         # The parameter services are ParameterServer's, on a thread of their own.
         super().__init__(NODE_NAME, start_parameter_services=False, **kwargs)
+        try:
+            self._build()
+        except BaseException:  # a bad table, or a Ctrl-C or SIGTERM while the node is built
+            self.destroy_node()
+            raise
+
+    def _build(self):
+        """Check the parameters, start the helper threads, then open the topics and services."""
         # rclpy's own (use_sim_time, start_type_description_service): start-up only.
         self._rclpy_parameters = {name: parameter.value
                                   for name, parameter in self._parameters.items()}
@@ -58,10 +66,8 @@ class DhSimNode(Node):
             robot = self._declare_parameters()
             limits = velocity_limits(self._value('max_joint_velocity'), robot.dof)
         except ValueError as error:
-            self.destroy_node()
             raise StartupError(shortened(str(error)))
         except Exception as error:  # noqa: B902 - rclpy's parameter exceptions vary by distro
-            self.destroy_node()
             raise StartupError(shortened(f'{type(error).__name__}: {error}'.splitlines()[0]))
         self._rng = np.random.default_rng()
         self._saves = Saves()

@@ -117,8 +117,8 @@ class ParameterServer:
         return self._handoff.call(work, SET_TIMEOUT, self._helper.stopping)
 
     def destroy(self):
-        """Stop the thread and destroy the helper node."""
-        self._helper.stop()
+        """Stop the thread and destroy the helper node; return False if the thread lives on."""
+        return self._helper.stop()
 
 
 def _failed(reason):

@@ -89,5 +89,5 @@ class WorkspaceServer:
         return True
 
     def destroy(self):
-        """Stop the thread and destroy the helper node (see HelperThread.stop)."""
-        self._helper.stop()
+        """Stop the thread and destroy the helper node; return False if the thread lives on."""
+        return self._helper.stop()
