@@ -28,7 +28,22 @@ $(STAMP): $(REQUIREMENTS)
 	$(VENV)/bin/python -m pip install --quiet -r requirements/$(ROS_DISTRO).txt
 	touch $@
 
-install/.built-$(ROS_DISTRO): $(STAMP) $(SOURCES)
+# control_msgs and tf2_msgs are not on PyPI: the types the node uses are built into the venv
+# from interfaces/ (see its README), unless the venv has the packages from elsewhere. The
+# wheels' rosidl finds its typesupport only with both prefix paths naming the venv.
+INTERFACES := $(VENV)/.interfaces-$(ROS_DISTRO)
+$(INTERFACES): $(STAMP) $(shell find interfaces -type f)
+	if [ -f $@ ] || ! $(VENV)/bin/python -c 'import control_msgs.action, tf2_msgs.msg' \
+		2>/dev/null; then source $(VENV)/bin/activate \
+		&& export AMENT_PREFIX_PATH=$(CURDIR)/$(VENV) CMAKE_PREFIX_PATH=$(CURDIR)/$(VENV) \
+		CONTROL_MSGS_RELEASE=$(ROS_DISTRO) && colcon build \
+		--paths interfaces/control_msgs interfaces/tf2_msgs --merge-install \
+		--build-base build/interfaces-$(ROS_DISTRO) --install-base $(VENV) \
+		--cmake-args -DBUILD_TESTING=OFF \
+		--event-handlers console_cohesion- summary-; fi
+	touch $@
+
+install/.built-$(ROS_DISTRO): $(STAMP) $(INTERFACES) $(SOURCES)
 	rm -f install/.built-*
 	# the programs' first line names the venv's Python: rewritten on every build, for this distro
 	rm -rf build/dh_robot_sim/build/scripts-*
