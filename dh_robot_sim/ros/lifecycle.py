@@ -7,12 +7,14 @@ not a crash.
 """
 
 import sys
+import threading
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.logging import get_logger
 
 LOG_LENGTH = 300  # characters of a logged line: a peer's long list or string is cut
+ENDING = threading.Event()  # set once a signal, or the end of the context, ends the program
 
 
 class StartupError(Exception):
@@ -41,10 +43,11 @@ def spin_until_shutdown(node):
     try:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        ENDING.set()
     except Exception:  # noqa: B902 - rcl's own error, when a signal ends the context mid-wait
         if rclpy.ok():
             raise
+        ENDING.set()
 
 
 def run_node(program, make_node, started=None, stopped=None):
@@ -66,11 +69,13 @@ def run_node(program, make_node, started=None, stopped=None):
         get_logger(program).error(str(error))
         return 1
     except KeyboardInterrupt:
-        pass
+        ENDING.set()
     except Exception:  # noqa: B902 - rcl's error when a signal ends the context mid-build
         if rclpy.ok():
             raise
+        ENDING.set()
     finally:
+        ENDING.set()
         if node is not None:
             node.destroy_node()
         if stopped is not None:
@@ -81,11 +86,13 @@ def run_node(program, make_node, started=None, stopped=None):
 
 def _quiet_once_ended(unraisable):
     """
-    Report an error raised in a finalizer, unless a signal has ended the context.
+    Report an error raised in a finalizer, unless it is rclpy's as the program ends.
 
-    rclpy objects that a signal left half-built raise one when they are collected.
+    A Ctrl-C lands anywhere: an rclpy object it left half-built (a Task whose __init__ it
+    cut short, say) raises in its __del__ when it is collected.
     """
-    if rclpy.ok():
+    rclpys = getattr(unraisable.object, '__module__', '') or ''
+    if not (rclpys.startswith('rclpy') and (ENDING.is_set() or not rclpy.ok())):
         sys.__unraisablehook__(unraisable)
 
 
