@@ -22,10 +22,11 @@ MAX_SPEED = 1e6
 MAX_TRAJECTORY_POINTS = 2000
 MAX_TRAJECTORY_VALUES = 12000  # points x joints: all MAX_TRAJECTORY_POINTS of a 6-joint arm
 # bytes of a serialized joint_trajectory: room for MAX_TRAJECTORY_VALUES positions and as
-# many velocities (8 bytes each), and the points' own fields
-MAX_TRAJECTORY_BYTES = 2 * 8 * MAX_TRAJECTORY_VALUES + 64 * MAX_TRAJECTORY_POINTS
+# many velocities and accelerations (8 bytes each), and the points' own fields
+MAX_TRAJECTORY_BYTES = 3 * 8 * MAX_TRAJECTORY_VALUES + 64 * MAX_TRAJECTORY_POINTS
 MAX_TRAJECTORY_TIME = 1e6  # s: eleven days
 MAX_TRAJECTORY_VELOCITY = 1e6  # rad/s or m/s: with the time bound, every cubic term is finite
+MAX_TRAJECTORY_ACCELERATION = 1e6  # rad/s^2 or m/s^2: and every quintic term
 
 
 class TrajectoryRefused(ValueError):
@@ -71,12 +72,14 @@ class Trajectory:
     A validated joint trajectory of some of a robot's joints.
 
     joints: the robot's joint indices it moves; times: (K,) seconds from its start,
-    strictly increasing; positions: (K, len(joints)), clamped into the limits;
-    velocities: (K, len(joints)) or None (linear interpolation); clamped: warnings, one
-    per joint whose points had to be clamped.
+    strictly increasing; positions: (K, len(joints)), clamped into the limits; requested:
+    the positions as given; velocities and accelerations: (K, len(joints)) or None. As
+    joint_trajectory_controller does, it is interpolated linearly from positions alone,
+    as cubic Hermite splines with velocities, and as quintic ones with accelerations too.
+    clamped: warnings, one per joint whose points had to be clamped.
     """
 
-    def __init__(self, robot, names, times, positions, velocities):
+    def __init__(self, robot, names, times, positions, velocities, accelerations=None):
         if not names:
             raise TrajectoryRefused('no joint_names')
         unknown = [n for n in names if n not in robot.joint_index]
@@ -95,16 +98,27 @@ class Trajectory:
             raise TrajectoryRefused(f'{len(times):,} points of {width} joints, more than the '
                                     f'{MAX_TRAJECTORY_VALUES:,} values a trajectory may have')
         self.joints = np.array([robot.joint_index[n] for n in names])
-        for k, (t, p, v) in enumerate(zip(times, positions, velocities)):
+        if accelerations is None:
+            accelerations = [()] * len(times)
+        if len(positions) != len(times) or len(velocities) != len(times) \
+                or len(accelerations) != len(times):
+            raise TrajectoryRefused('the points have positions, velocities or accelerations '
+                                    'missing')
+        for k, (t, p, v, a) in enumerate(zip(times, positions, velocities, accelerations)):
             if len(p) != width:
                 raise TrajectoryRefused(f'point {k}: {len(p)} positions for {width} joints')
             if len(v) not in (0, width):
                 raise TrajectoryRefused(f'point {k}: {len(v)} velocities for {width} joints '
                                         '(give none or one per joint)')
+            if len(a) not in (0, width):
+                raise TrajectoryRefused(f'point {k}: {len(a)} accelerations for {width} joints '
+                                        '(give none or one per joint)')
+            if len(a) and not len(v):
+                raise TrajectoryRefused(f'point {k}: accelerations need velocities')
             if not (math.isfinite(t) and all(map(math.isfinite, p))
-                    and all(map(math.isfinite, v))):
-                raise TrajectoryRefused(f'point {k}: a time, position or velocity is NaN or '
-                                        'infinite')
+                    and all(map(math.isfinite, v)) and all(map(math.isfinite, a))):
+                raise TrajectoryRefused(f'point {k}: a time, position, velocity or '
+                                        'acceleration is NaN or infinite')
             if t < 0:
                 raise TrajectoryRefused(f'point {k}: time_from_start {t:g} s is negative')
             if t > MAX_TRAJECTORY_TIME:
@@ -113,12 +127,16 @@ class Trajectory:
             if any(abs(value) > MAX_TRAJECTORY_VELOCITY for value in v):
                 raise TrajectoryRefused(f'point {k}: a velocity beyond '
                                         f'{MAX_TRAJECTORY_VELOCITY:g} (rad/s or m/s)')
+            if any(abs(value) > MAX_TRAJECTORY_ACCELERATION for value in a):
+                raise TrajectoryRefused(f'point {k}: an acceleration beyond '
+                                        f'{MAX_TRAJECTORY_ACCELERATION:g} (rad/s^2 or m/s^2)')
             if k and t <= times[k - 1]:
                 raise TrajectoryRefused(f'point {k}: time_from_start {t:g} s is not after '
                                         f'point {k - 1} ({times[k - 1]:g} s)')
         self.times = np.array(times, dtype=float)
         raw = np.array(positions, dtype=float).reshape(len(times), width)
         lower, upper = robot.lower[self.joints], robot.upper[self.joints]
+        self.requested = raw
         self.positions = np.clip(raw, lower, upper)
         self.clamped = []
         for column, joint in enumerate(self.joints):
@@ -129,6 +147,9 @@ class Trajectory:
         cubic = all(len(v) == width for v in velocities)
         self.velocities = np.array(velocities, dtype=float).reshape(len(times), width) \
             if cubic else None
+        quintic = cubic and all(len(a) == width for a in accelerations)
+        self.accelerations = np.array(accelerations, dtype=float).reshape(
+            len(times), width) if quintic else None
 
     @property
     def duration(self):
@@ -136,30 +157,70 @@ class Trajectory:
         return float(self.times[-1])
 
     def setpoint(self, elapsed, start):
+        """Return the joint values (len(joints),) at ``elapsed`` s (see ``sample``)."""
+        return self.sample(elapsed, start)[0]
+
+    def sample(self, elapsed, start):
         """
-        Return the joint values (len(joints),) at ``elapsed`` s after the start.
+        Return the positions and velocities (len(joints),) at ``elapsed`` s after the start.
 
         ``start``: the values of the moved joints at the start; the first segment runs from
         them (at rest) to point 0. Before the start they hold; from the last point's time on,
-        the last point (so a point at time 0 is taken at once).
+        the last point, at rest (so a point at time 0 is taken at once).
         """
+        width = len(self.joints)
         if elapsed >= self.times[-1]:
-            return self.positions[-1].copy()
+            return self.positions[-1].copy(), np.zeros(width)
         if elapsed < 0.0:
-            return np.array(start, dtype=float)
+            return np.array(start, dtype=float), np.zeros(width)
         k = int(np.searchsorted(self.times, elapsed, side='right'))
         t0 = self.times[k - 1] if k else 0.0
         p0 = self.positions[k - 1] if k else np.asarray(start, dtype=float)
         t1, p1 = self.times[k], self.positions[k]
-        s = (elapsed - t0) / (t1 - t0)
-        if self.velocities is None:
-            return p0 + s * (p1 - p0)
         h = t1 - t0
-        v0 = self.velocities[k - 1] if k else np.zeros_like(p0)
+        s = (elapsed - t0) / h
+        if self.velocities is None:
+            return p0 + s * (p1 - p0), (p1 - p0) / h
+        v0 = self.velocities[k - 1] if k else np.zeros(width)
         v1 = self.velocities[k]
-        s2, s3 = s * s, s * s * s
-        return ((2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * v0
+        if self.accelerations is None:
+            return cubic_hermite(s, h, p0, v0, p1, v1)
+        a0 = self.accelerations[k - 1] if k else np.zeros(width)
+        return quintic_hermite(s, h, p0, v0, a0, p1, v1, self.accelerations[k])
+
+
+def cubic_hermite(s, h, p0, v0, p1, v1):
+    """
+    Return the position and velocity at fraction ``s`` of a segment ``h`` s long.
+
+    The cubic runs from p0 at velocity v0 to p1 at v1 (rad or m, and per s).
+    """
+    s2, s3 = s * s, s * s * s
+    position = ((2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * v0
                 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * h * v1)
+    velocity = ((6 * s2 - 6 * s) * (p0 - p1) / h + (3 * s2 - 4 * s + 1) * v0
+                + (3 * s2 - 2 * s) * v1)
+    return position, velocity
+
+
+def quintic_hermite(s, h, p0, v0, a0, p1, v1, a1):
+    """
+    Return the position and velocity at fraction ``s`` of a segment ``h`` s long.
+
+    The quintic runs from p0, v0, a0 to p1, v1, a1 (rad or m, per s, per s^2).
+    """
+    s2, s3, s4, s5 = s * s, s ** 3, s ** 4, s ** 5
+    hh = h * h
+    position = ((1 - 10 * s3 + 15 * s4 - 6 * s5) * p0 + (s - 6 * s3 + 8 * s4 - 3 * s5) * h * v0
+                + 0.5 * (s2 - 3 * s3 + 3 * s4 - s5) * hh * a0
+                + 0.5 * (s3 - 2 * s4 + s5) * hh * a1
+                + (-4 * s3 + 7 * s4 - 3 * s5) * h * v1 + (10 * s3 - 15 * s4 + 6 * s5) * p1)
+    velocity = ((-30 * s2 + 60 * s3 - 30 * s4) * (p0 - p1) / h
+                + (1 - 18 * s2 + 32 * s3 - 15 * s4) * v0
+                + 0.5 * (2 * s - 9 * s2 + 12 * s3 - 5 * s4) * h * a0
+                + 0.5 * (3 * s2 - 8 * s3 + 5 * s4) * h * a1
+                + (-12 * s2 + 28 * s3 - 15 * s4) * v1)
+    return position, velocity
 
 
 class Motion:
@@ -259,4 +320,5 @@ class Motion:
         return stepped, done
 
 
-__all__ = ['Motion', 'Trajectory', 'TrajectoryRefused', 'step_toward', 'velocity_limits']
+__all__ = ['cubic_hermite', 'Motion', 'quintic_hermite', 'Trajectory', 'TrajectoryRefused',
+           'step_toward', 'velocity_limits']

@@ -107,10 +107,12 @@ def test_trajectory_arrays_keep_names_times_and_values():
     message.points = [
         JointTrajectoryPoint(positions=[0.1, 0.2], time_from_start=Duration(sec=1)),
         JointTrajectoryPoint(positions=[0.3, 0.4], velocities=[0.0, 1.0],
+                             accelerations=[2.0, -3.0],
                              time_from_start=Duration(sec=2, nanosec=250_000_000))]
-    names, times, positions, velocities = trajectory_arrays(message)
+    names, times, positions, velocities, accelerations = trajectory_arrays(message)
     assert names == ['joint2', 'joint1'] and times == [1.0, 2.25]
     assert positions == [[0.1, 0.2], [0.3, 0.4]] and velocities == [[], [0.0, 1.0]]
+    assert accelerations == [[], [2.0, -3.0]]
 
 
 @settings(max_examples=300, deadline=None)

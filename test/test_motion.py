@@ -4,8 +4,8 @@ import math
 import re
 
 from dh_robot_sim import load_preset, Robot
-from dh_robot_sim.motion import (Motion, step_toward, Trajectory, TrajectoryRefused,
-                                 velocity_limits)
+from dh_robot_sim.motion import (cubic_hermite, Motion, quintic_hermite, step_toward,
+                                 Trajectory, TrajectoryRefused, velocity_limits)
 from hypothesis import given, settings, strategies as st
 from hypothesis.extra import numpy as hnp
 import numpy as np
@@ -353,3 +353,53 @@ def test_whole_numbers_anywhere_are_taken_as_the_reals_they_stand_for():
     motion.follow(trajectory, 0, [0, 0, 0, 0, 0, 0])
     q, _ = motion.step([0, 0, 0, 0, 0, 0], 1.5, puma().lower, puma().upper)
     np.testing.assert_allclose(q[[0, 3]], trajectory.setpoint(1.5, [0.0, 0.0]))
+
+
+segment_values = st.floats(-10.0, 10.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(0.01, 100.0), st.lists(segment_values, min_size=6, max_size=6),
+       st.floats(0.0, 1.0))
+def test_cubic_and_quintic_segments_are_scipys_hermite_polynomials(h, ends, s):
+    # scipy's BPoly.from_derivatives builds the one polynomial with these end derivatives
+    from scipy.interpolate import BPoly
+    p0, v0, a0, p1, v1, a1 = ends
+    for derivatives, sampled in (
+            (([p0, v0], [p1, v1]), cubic_hermite(s, h, p0, v0, p1, v1)),
+            (([p0, v0, a0], [p1, v1, a1]), quintic_hermite(s, h, p0, v0, a0, p1, v1, a1))):
+        oracle = BPoly.from_derivatives([0.0, h], derivatives)
+        scale = 1.0 + abs(p0) + abs(p1) + h * (abs(v0) + abs(v1)) + h * h * (abs(a0) + abs(a1))
+        assert sampled[0] == pytest.approx(float(oracle(s * h)), abs=1e-9 * scale)
+        assert sampled[1] == pytest.approx(float(oracle(s * h, 1)), abs=1e-9 * scale / h)
+
+
+def test_a_trajectory_with_accelerations_is_quintic_and_passes_its_points():
+    trajectory = Trajectory(puma(), ['joint1', 'joint2'], [1.0, 2.0],
+                            [[0.5, -0.2], [1.0, 0.1]], [[0.8, 0.0], [0.0, 0.0]],
+                            [[0.0, 1.0], [0.0, 0.0]])
+    assert trajectory.accelerations is not None
+    start = np.zeros(2)
+    for t, point, velocity in ((1.0, [0.5, -0.2], [0.8, 0.0]), (2.0, [1.0, 0.1], [0.0, 0.0])):
+        positions, velocities = trajectory.sample(t - 1e-12 if t == 2.0 else t, start)
+        np.testing.assert_allclose(positions, point, atol=1e-9)
+        np.testing.assert_allclose(velocities, velocity, atol=1e-6)
+    # the velocity sampled is the time derivative of the positions sampled
+    for t in (0.3, 1.4, 1.9):
+        ahead = trajectory.sample(t + 1e-6, start)[0]
+        behind = trajectory.sample(t - 1e-6, start)[0]
+        np.testing.assert_allclose(trajectory.sample(t, start)[1], (ahead - behind) / 2e-6,
+                                   atol=1e-5)
+
+
+@pytest.mark.parametrize('accelerations, words', [
+    ([[0.0], [0.0, 1.0]], 'point 1: 2 accelerations for 1 joints'),
+    ([[1.0], [float('nan')]], 'NaN or infinite'),
+    ([[1e7], [0.0]], 'an acceleration beyond'),
+])
+def test_bad_accelerations_are_refused_with_a_reason(accelerations, words):
+    with pytest.raises(TrajectoryRefused, match=words):
+        Trajectory(puma(), ['joint1'], [1.0, 2.0], [[0.5], [1.0]], [[0.0], [0.0]],
+                   accelerations)
+    with pytest.raises(TrajectoryRefused, match='accelerations need velocities'):
+        Trajectory(puma(), ['joint1'], [1.0], [[0.5]], [[]], [[1.0]])

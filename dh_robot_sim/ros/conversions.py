@@ -162,16 +162,17 @@ def trajectory_point_count(serialized):
 
 def trajectory_arrays(message):
     """
-    Return a trajectory_msgs/JointTrajectory as (names, times, positions, velocities).
+    Return a JointTrajectory as (names, times, positions, velocities, accelerations).
 
-    names: list of str; times: each point's time_from_start (s); positions and
-    velocities: one list of floats per point, as given (velocities may be empty).
+    names: list of str; times: each point's time_from_start (s); positions, velocities
+    and accelerations: one list of floats per point, as given (the last two may be empty).
     """
     points = message.points
     return (list(message.joint_names),
             [stamp_seconds(p.time_from_start) for p in points],
             [list(p.positions) for p in points],
-            [list(p.velocities) for p in points])
+            [list(p.velocities) for p in points],
+            [list(p.accelerations) for p in points])
 
 
 __all__ = ['delete_all_marker', 'fill_pose', 'MARKER_KIND_NAMES', 'MARKER_TYPES',
