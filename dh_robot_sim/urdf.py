@@ -1,5 +1,8 @@
 """
-URDF from a D-H table, so robot_state_publisher can give TF for every D-H frame.
+URDF from a D-H table, and the poses of its joints: TF for every D-H frame.
+
+dh_sim_node publishes /tf from these joints itself; robot_state_publisher gives the same
+from the URDF text.
 
 Links: ``<root>`` (the world frame), ``link0`` (D-H frame 0), ..., ``link<n>``
 (D-H frame n), ``tool``. Each D-H row becomes one revolute or prismatic joint with
@@ -10,9 +13,12 @@ joint Tx(a) Rx(alpha); a modified row moves last and needs none.
 """
 
 import re
+from typing import NamedTuple, Optional
 from xml.sax.saxutils import quoteattr
 
-from .kinematics import matrix_to_rpy, rot_x, rot_z, translation
+import numpy as np
+
+from .kinematics import matrix_to_quaternion, matrix_to_rpy, rot_x, rot_z, translation
 from .robot import STANDARD
 
 
@@ -32,24 +38,57 @@ def _link(name, radius=None):
             '  </link>')
 
 
-def _fixed_joint(name, parent, child, transform):
-    """Return a fixed URDF <joint> from ``parent`` to ``child`` at ``transform``."""
-    return (f'  <joint name={quoteattr(name)} type="fixed">\n'
-            f'    <parent link={quoteattr(parent)}/><child link={quoteattr(child)}/>\n'
-            f'    {_origin(transform)}\n'
-            '  </joint>')
+def _joint_element(joint, limits=None):
+    """Return the URDF <joint> of ``joint``; a moving one's ``limits`` = (lower, upper, v, e)."""
+    lines = [f'  <joint name={quoteattr(joint.name)} type="{joint.kind}">',
+             f'    <parent link={quoteattr(joint.parent)}/><child link={quoteattr(joint.child)}/>',
+             f'    {_origin(joint.origin)}']
+    if limits is not None:
+        lower, upper, velocity, effort = (repr(float(value)) for value in limits)
+        lines += ['    <axis xyz="0 0 1"/>',
+                  f'    <limit lower="{lower}" upper="{upper}" effort="{effort}" '
+                  f'velocity="{velocity}"/>']
+    return '\n'.join(lines + ['  </joint>'])
 
 
-def _moving_joint(robot, index, parent, child, transform):
-    """Return the revolute or prismatic URDF <joint> of D-H row ``index`` (0-based)."""
-    kind = robot.joint_types[index]
-    lower, upper = float(robot.lower[index]), float(robot.upper[index])
-    return (f'  <joint name={quoteattr(robot.joint_names[index])} type="{kind}">\n'
-            f'    <parent link={quoteattr(parent)}/><child link={quoteattr(child)}/>\n'
-            f'    {_origin(transform)}\n'
-            '    <axis xyz="0 0 1"/>\n'
-            f'    <limit lower="{lower!r}" upper="{upper!r}" effort="0.0" velocity="0.0"/>\n'
-            '  </joint>')
+class UrdfJoint(NamedTuple):
+    """One joint of the URDF: ``origin`` is parent <- child at joint value 0 (4x4, m)."""
+
+    name: str
+    kind: str  # 'fixed', 'revolute' or 'prismatic' (about or along the child's z)
+    parent: str
+    child: str
+    origin: np.ndarray
+    row: Optional[int]  # the D-H row (0-based) of a moving joint; None for a fixed one
+
+
+def urdf_joints(robot, root_link='world'):
+    """
+    Return the joints of the URDF of ``robot`` (UrdfJoint), from ``root_link`` outwards.
+
+    Each moving joint's origin carries the constant part of its D-H row and its axis is z,
+    so that composing them at joint positions q gives robot.fk(q) (root_link <- tool), in
+    both conventions. A standard row moves before its constant part, so its moving joint
+    ends in an extra link and a fixed joint carries Tx(a) Rx(alpha).
+    """
+    joints = [UrdfJoint('base_joint', 'fixed', root_link, 'link0', robot.base, None)]
+    for i in range(robot.dof):
+        revolute = bool(robot.is_revolute[i])
+        offset = float(robot.joint_offset[i])
+        along_z = (translation(0.0, 0.0, robot.d[i]) @ rot_z(offset) if revolute
+                   else rot_z(robot.theta[i]) @ translation(0.0, 0.0, offset))
+        twist = translation(robot.a[i], 0.0, 0.0) @ rot_x(robot.alpha[i])
+        parent, child, kind = f'link{i}', f'link{i + 1}', robot.joint_types[i]
+        if robot.convention == STANDARD:
+            moved = f'link{i}_{robot.joint_names[i]}'
+            joints += [UrdfJoint(robot.joint_names[i], kind, parent, moved, along_z, i),
+                       UrdfJoint(f'link{i + 1}_fixed', 'fixed', moved, child, twist, None)]
+        else:
+            joints.append(UrdfJoint(robot.joint_names[i], kind, parent, child,
+                                    twist @ along_z, i))
+    joints.append(UrdfJoint('tool_joint', 'fixed', f'link{robot.dof}', 'tool', robot.tool,
+                            None))
+    return joints
 
 
 FRAME_ID = re.compile(r'[A-Za-z_][A-Za-z0-9_]{0,63}(/[A-Za-z_][A-Za-z0-9_]{0,63}){0,3}')
@@ -81,38 +120,87 @@ def root_link_problem(robot, root_link):
     return None
 
 
-def robot_to_urdf(robot, name='dh_robot', root_link='world'):
+URDF_VELOCITY = 1.0  # rad/s or m/s: a joint's <limit velocity> without max_joint_velocity
+URDF_EFFORT = 100.0  # N m or N: every moving joint's <limit effort>; the simulator has no load
+
+
+def urdf_velocities(limits, dof):
+    """Return each joint's URDF velocity limit: ``limits`` (rad/s or m/s) where finite."""
+    if limits is None:
+        return np.full(dof, URDF_VELOCITY)
+    limits = np.broadcast_to(np.asarray(limits, dtype=float), (dof,))
+    return np.where(np.isfinite(limits) & (limits > 0.0), limits, URDF_VELOCITY)
+
+
+def robot_to_urdf(robot, name='dh_robot', root_link='world', velocity_limits=None):
     """
     Return the URDF (XML text) of ``robot``, rooted at ``root_link``.
 
-    Each URDF joint's origin carries the constant part of its D-H row and its axis is
-    z, so the URDF pose of ``tool`` at joint positions q equals robot.fk(q)
-    (root_link <- tool), in both conventions.
+    The joints are urdf_joints(robot, root_link), so the URDF pose of ``tool`` at joint
+    positions q equals robot.fk(q). Each moving joint's <limit> holds the table's limits,
+    ``velocity_limits`` (rad/s or m/s, per joint; URDF_VELOCITY where none) and URDF_EFFORT.
     """
     radius = max(robot.reach, 0.1) * 0.02
-    parts = [f'<?xml version="1.0"?>\n<robot name={quoteattr(name)}>',
-             _link(root_link), _link('link0', radius),
-             _fixed_joint('base_joint', root_link, 'link0', robot.base)]
-    for i in range(robot.dof):
-        revolute = bool(robot.is_revolute[i])
-        # The constant part of the row that the URDF joint's origin must carry.
-        offset = float(robot.joint_offset[i])
-        along_z = (translation(0.0, 0.0, robot.d[i]) @ rot_z(offset) if revolute
-                   else rot_z(robot.theta[i]) @ translation(0.0, 0.0, offset))
-        twist = translation(robot.a[i], 0.0, 0.0) @ rot_x(robot.alpha[i])
-        parent, child = f'link{i}', f'link{i + 1}'
-        if robot.convention == STANDARD:
-            moved = f'link{i}_{robot.joint_names[i]}'
-            parts += [_link(moved), _moving_joint(robot, i, parent, moved, along_z),
-                      _link(child, radius),
-                      _fixed_joint(f'link{i + 1}_fixed', moved, child, twist)]
-        else:
-            parts += [_link(child, radius), _moving_joint(robot, i, parent, child,
-                                                          twist @ along_z)]
-    parts += [_link('tool'),
-              _fixed_joint('tool_joint', f'link{robot.dof}', 'tool', robot.tool),
-              '</robot>\n']
-    return '\n'.join(parts)
+    velocities = urdf_velocities(velocity_limits, robot.dof)
+    marked = {f'link{i}' for i in range(robot.dof + 1)}
+    parts = [f'<?xml version="1.0"?>\n<robot name={quoteattr(name)}>', _link(root_link)]
+    for joint in urdf_joints(robot, root_link):
+        limits = None if joint.row is None else (
+            robot.lower[joint.row], robot.upper[joint.row], velocities[joint.row], URDF_EFFORT)
+        parts += [_link(joint.child, radius if joint.child in marked else None),
+                  _joint_element(joint, limits)]
+    return '\n'.join(parts + ['</robot>\n'])
 
 
-__all__ = ['frame_problem', 'link_names', 'robot_to_urdf', 'root_link_problem']
+def joint_transforms(joints, q):
+    """
+    Return (parent, child, 4x4 parent <- child) of each joint in ``joints`` at q (rad / m).
+
+    Fixed joints give their origin; a revolute one its origin @ Rz(q), a prismatic one its
+    origin @ Tz(q).
+    """
+    moved = []
+    for joint in joints:
+        transform = joint.origin
+        if joint.kind == 'revolute':
+            transform = transform @ rot_z(q[joint.row])
+        elif joint.kind == 'prismatic':
+            transform = transform @ translation(0.0, 0.0, q[joint.row])
+        moved.append((joint.parent, joint.child, transform))
+    return moved
+
+
+class MovingJoints:
+    """The moving joints of urdf_joints(), posed at q by arrays: what /tf carries."""
+
+    def __init__(self, joints):
+        moving = [joint for joint in joints if joint.row is not None]
+        self.parents = [joint.parent for joint in moving]
+        self.children = [joint.child for joint in moving]
+        self._rows = np.array([joint.row for joint in moving], dtype=int)
+        self._revolute = np.array([joint.kind == 'revolute' for joint in moving])
+        self._xyz = np.array([joint.origin[:3, 3] for joint in moving]).reshape(-1, 3)
+        self._axis = np.array([joint.origin[:3, 2] for joint in moving]).reshape(-1, 3)
+        self._quaternion = np.array([matrix_to_quaternion(joint.origin[:3, :3])
+                                     for joint in moving]).reshape(-1, 4)
+
+    def poses(self, q):
+        """
+        Return the translations (n, 3; m) and quaternions (n, 4; x, y, z, w) at q.
+
+        Each is parent <- child of one moving joint, in the order of ``parents``: the
+        origin composed with Rz(q) for a revolute joint, Tz(q) for a prismatic one.
+        """
+        values = np.asarray(q, dtype=float)[self._rows]
+        xyz = self._xyz + np.where(self._revolute, 0.0, values)[:, None] * self._axis
+        half = np.where(self._revolute, 0.5 * values, 0.0)
+        sine, cosine = np.sin(half), np.cos(half)
+        x, y, z, w = self._quaternion.T  # origin (x, y, z, w) times (0, 0, sin, cos)
+        quaternion = np.stack([x * cosine + y * sine, y * cosine - x * sine,
+                               z * cosine + w * sine, w * cosine - z * sine], axis=1)
+        return xyz, quaternion
+
+
+__all__ = ['frame_problem', 'joint_transforms', 'link_names', 'robot_to_urdf',
+           'MovingJoints', 'root_link_problem', 'URDF_EFFORT', 'URDF_VELOCITY', 'urdf_joints',
+           'UrdfJoint', 'urdf_velocities']

@@ -4,7 +4,9 @@ import io
 import xml.etree.ElementTree as ET
 
 from dh_robot_sim import load_preset, PRESETS, Robot
-from dh_robot_sim.urdf import link_names, robot_to_urdf, root_link_problem
+from dh_robot_sim.kinematics import quaternion_to_matrix
+from dh_robot_sim.urdf import (joint_transforms, link_names, MovingJoints, robot_to_urdf,
+                               root_link_problem, URDF_EFFORT, urdf_joints, URDF_VELOCITY)
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
@@ -113,3 +115,38 @@ def test_every_link_of_a_modified_table_has_its_sphere():
     radii = [float(s.get('radius')) for s in
              ET.fromstring(robot_to_urdf(robot)).iter('sphere')]
     assert radii == pytest.approx([0.02 * robot.reach] * (robot.dof + 1))
+
+
+@settings(max_examples=40, deadline=None)
+@given(robots(max_dof=6), st.integers(0, 2 ** 32 - 1))
+def test_each_joints_transform_and_tf_pose_are_the_urdfs_parent_to_child(robot, seed):
+    urdf = yourdfpy.URDF.load(io.StringIO(robot_to_urdf(robot)), build_scene_graph=True,
+                              load_meshes=False)
+    joints = urdf_joints(robot)
+    moving = MovingJoints(joints)
+    assert moving.children == [j.child for j in urdf.robot.joints if j.type != 'fixed']
+    q = robot.random(np.random.default_rng(seed))
+    urdf.update_cfg(dict(zip(robot.joint_names, q)))
+    posed = {child: transform for _, child, transform in joint_transforms(joints, q)}
+    assert set(posed) == {link.name for link in urdf.robot.links} - {'world'}
+    for joint in urdf.robot.joints:  # the 2e-8 of the test above: trimesh's scene graph
+        np.testing.assert_allclose(posed[joint.child],
+                                   urdf.get_transform(joint.child, joint.parent), atol=2e-8)
+    xyz, quaternion = moving.poses(q)
+    for child, translation, rotation in zip(moving.children, xyz, quaternion):
+        np.testing.assert_allclose(translation, posed[child][:3, 3], atol=1e-12)
+        np.testing.assert_allclose(quaternion_to_matrix(rotation), posed[child][:3, :3],
+                                   atol=1e-12)
+        assert np.linalg.norm(rotation) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_each_moving_joints_limit_carries_its_speed_limit_or_the_default_and_an_effort():
+    robot = load_preset('puma560')
+    limits = np.array([0.5, 0.5, np.inf, 2.0, 2.0, 2.0])  # inf: no limit
+    for velocity_limits, expected in ((None, [URDF_VELOCITY] * 6),
+                                      (limits, [0.5, 0.5, URDF_VELOCITY, 2.0, 2.0, 2.0])):
+        urdf = yourdfpy.URDF.load(io.StringIO(robot_to_urdf(
+            robot, velocity_limits=velocity_limits)), load_meshes=False)
+        moving = [joint for joint in urdf.robot.joints if joint.type != 'fixed']
+        assert [joint.limit.velocity for joint in moving] == expected
+        assert all(joint.limit.effort == URDF_EFFORT > 0.0 for joint in moving)
