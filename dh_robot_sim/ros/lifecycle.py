@@ -6,6 +6,7 @@ the context while the executor builds its wait set raises one too; both are an e
 not a crash.
 """
 
+import gc
 import sys
 import threading
 
@@ -64,6 +65,9 @@ def run_node(program, make_node, started=None, stopped=None):
         node = make_node()
         if started is not None:
             started(node)
+        # What start-up made lives as long as the program: the collector's full passes,
+        # which a burst of message objects sets off, need not look at it again.
+        gc.freeze()
         spin_until_shutdown(node)
     except StartupError as error:
         get_logger(program).error(str(error))
