@@ -9,10 +9,12 @@ published. The figure is the longest gap between two states while the operation 
 against the longest gap in a quiet window of the same length, same run (the baseline):
 
 - of the Puma 560: joint_trajectory at its caps (2,000 points x 6 joints, with velocities),
-  once and 20 a second; a joint_commands of 8 MB; get_parameters and describe_parameters of
-  100,000 names, list_parameters of 100,000 prefixes; set_parameters_atomically naming
-  preset 3,000 times, and 100 times (the cap); preset:= an 875 kB file, and a 32 kB one (the
-  cap); a /parameter_events flood at 200 Hz naming the node's theta, beside 3 panels;
+  once and 20 a second, and with accelerations too; a FollowJointTrajectory goal at the
+  caps, one of 10,000 points, and 10 goals at once 20 times a second; a joint_commands of
+  8 MB; get_parameters and describe_parameters of 100,000 names, list_parameters of 100,000
+  prefixes; set_parameters_atomically naming preset 3,000 times, and 100 times (the cap);
+  preset:= an 875 kB file, and a 32 kB one (the cap); a /parameter_events flood at 200 Hz
+  naming the node's theta, beside 3 panels;
 - ~/set of the largest robot (100 joints), from the Puma 560;
 - ~/workspace at its cap (200,000 samples) of that 100-joint arm, and ~/set during it;
 - target_pose out of reach of the 100-joint arm (IK spends its whole budget);
@@ -32,6 +34,7 @@ import time
 import harness
 import numpy as np
 
+from control_msgs.action import FollowJointTrajectory  # noqa: I100 - after harness
 from dh_robot_sim import load_preset, Robot  # noqa: I100 - after harness (sets the domain)
 from dh_robot_sim.motion import MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES
 from dh_robot_sim.parameters import MAX_WORKSPACE_SAMPLES, robot_to_parameters
@@ -42,6 +45,7 @@ from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import ParameterEvent
 from rcl_interfaces.srv import (DescribeParameters, GetParameters, ListParameters,
                                 SetParameters, SetParametersAtomically)
+from rclpy.action import ActionClient
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -89,6 +93,8 @@ class Watcher(harness.Driver):
         self.events = self.node.create_publisher(ParameterEvent, '/parameter_events', 100)
         self.triggers = {name: self.node.create_client(Trigger, f'dh_sim_node/{name}')
                          for name in ('set', 'workspace')}
+        self.follow = ActionClient(self.node, FollowJointTrajectory,
+                                   'joint_trajectory_controller/follow_joint_trajectory')
 
     def _on_state(self, message):
         self.stamps.append(message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec)
@@ -131,6 +137,13 @@ def request(watcher, kind, message):
     return call(watcher.clients[kind], message)
 
 
+def send_goals(watcher, goals):
+    """Return (action, done) that send FollowJointTrajectory ``goals`` and see them answered."""
+    futures = []
+    return (lambda: futures.extend(watcher.follow.send_goal_async(goal) for goal in goals),
+            lambda: bool(futures) and all(future.done() for future in futures))
+
+
 def sustained(watcher, send, rate, seconds=3.0):
     """Return (action, done) that call ``send()`` ``rate`` times a second for ``seconds``."""
     timer, end = [], []
@@ -163,12 +176,14 @@ def unreachable_target():
     return message
 
 
-def largest_trajectory(arm, velocities=False):
+def largest_trajectory(arm, velocities=False, accelerations=False, points=None):
     """Return a joint_trajectory of every joint at the size cap (MAX_TRAJECTORY_VALUES)."""
     message = JointTrajectory(joint_names=list(arm.joint_names))
-    for index in range(min(MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES // arm.dof)):
+    count = points or min(MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES // arm.dof)
+    for index in range(count):
         point = JointTrajectoryPoint(positions=[0.001 * (index % 100)] * arm.dof,
-                                     velocities=[0.0] * arm.dof if velocities else [])
+                                     velocities=[0.0] * arm.dof if velocities else [],
+                                     accelerations=[0.0] * arm.dof if accelerations else [])
         seconds = 1.0 + 0.001 * index
         point.time_from_start.sec = int(seconds)
         point.time_from_start.nanosec = int((seconds % 1.0) * 1e9)
@@ -213,6 +228,20 @@ def puma_operations(watcher, folder):
     yield (f'joint_trajectory, {points}, 20 a second',
            *watcher.watch(*sustained(watcher, lambda: watcher.trajectories.publish(
                trajectory), 20.0)))
+    full = largest_trajectory(puma, velocities=True, accelerations=True)
+    yield (f'joint_trajectory at its cap, {points} and accelerations',
+           *watcher.watch(lambda: watcher.trajectories.publish(full), window()))
+    for label, goal_trajectory in (
+            (f'{points} and accelerations', full),
+            ('10,000 points x 6 with velocities (over the cap)',
+             largest_trajectory(puma, velocities=True, points=10_000))):
+        goal = FollowJointTrajectory.Goal(trajectory=goal_trajectory)
+        yield (f'FollowJointTrajectory goal, {label}', *watcher.watch(*send_goals(
+            watcher, [goal])))
+    small = FollowJointTrajectory.Goal(trajectory=largest_trajectory(puma, points=3))
+    yield ('FollowJointTrajectory, 10 goals at once, 20 times a second',
+           *watcher.watch(*sustained(watcher, lambda: [
+               watcher.follow.send_goal_async(small) for _ in range(10)], 20.0)))
     huge = JointState(name=['joint1'], position=[0.1] * 1_000_000)
     yield ('joint_commands of 8 MB (1,000,000 positions)',
            *watcher.watch(lambda: watcher.commands.publish(huge), window()))

@@ -44,6 +44,7 @@ PRESET_GROUPS = (
 )
 PRESET_NAMES = tuple(name for _, names in PRESET_GROUPS for name in names)
 SAVE_NAME = re.compile(r'[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}')
+CONTROLLER_NAME = re.compile(r'[A-Za-z][A-Za-z0-9_]{0,63}(/[A-Za-z][A-Za-z0-9_]{0,63}){0,3}')
 ANGLE_UNITS = {'radian': 1.0, 'rad': 1.0, 'degree': math.pi / 180.0, 'deg': math.pi / 180.0}
 
 
@@ -139,6 +140,32 @@ def frame(name, value):
     return text(name, value) or frame_problem(name, value)
 
 
+def frame_prefix(name, value):
+    """Return why ``value`` cannot begin a TF frame name (empty, or ``arm1/``), or None."""
+    problem = text(name, value)
+    if problem is None and value:
+        problem = frame_problem(name, value + 'link0') and (
+            f'{name} {value[:70]!r} cannot begin a frame name (letters, digits and _, '
+            'not starting with a digit, parts joined by /, as in arm1/)')
+    return problem
+
+
+def controller_name(name, value):
+    """Return why ``value`` is not empty or a relative ROS name, or None."""
+    problem = text(name, value)
+    if problem is None and value and not CONTROLLER_NAME.fullmatch(value):
+        problem = (f'{name} {value[:70]!r} is not a relative ROS name (letters, digits and _, '
+                   'not starting with a digit, up to four parts joined by /)')
+    return problem
+
+
+def tolerance(name, value):
+    """Return why ``value`` is not a tolerance from 0 to 1e6, or None."""
+    if not (_is_number(value) and math.isfinite(value) and 0.0 <= value <= 1e6):
+        return f'{name} must be a number from 0 to 1e6, got {value!r}'
+    return None
+
+
 def file_name(name, value):
     """Return why ``value`` is not empty or a plain file name (no path), or None."""
     problem = text(name, value)
@@ -201,7 +228,8 @@ def parameter_table():
     return (
         ParameterSpec('preset', 'string', 'default',
                       'preset name or preset/params YAML path; fills the table parameters at '
-                      'start-up (unless joint_types is given) and whenever it is set. Presets: '
+                      'start-up (unless joint_types is given; a table parameter given beside it '
+                      'keeps its value, base_xyz say) and whenever it is set. Presets: '
                       + ', '.join(PRESET_NAMES), text, '`default`'),
         ParameterSpec('joint_names', 'string[]', [], 'joint names, one per D-H row',
                       string_list, 'joint1..jointN', dynamic_typing=True),
@@ -230,6 +258,15 @@ def parameter_table():
         ParameterSpec('frame_id', 'string', 'world', 'frame of the published pose and markers: '
                       "a TF frame name, not one of the robot's own links", frame, '`world`',
                       read_only=True),
+        ParameterSpec('frame_prefix', 'string', '',
+                      "put before the name of each of the robot's links on /tf and /tf_static, "
+                      "as robot_state_publisher's frame_prefix (`arm1/`); frame_id stays as it "
+                      'is', frame_prefix,
+                      "`''`", read_only=True),
+        ParameterSpec('publish_tf', 'bool', True,
+                      'publish /tf and /tf_static from the URDF (false: run '
+                      'robot_state_publisher on robot_description instead)', flag, 'true',
+                      read_only=True),
         ParameterSpec('publish_rate', 'double', 10.0,
                       'periodic republish of joint_states and the pose at rest (Hz, 0.1 to 1000); '
                       'while commands publish faster, it waits', rate_between(0.1, 1000.0), '10',
@@ -250,6 +287,30 @@ def parameter_table():
         ParameterSpec('max_joint_velocity', 'double or double[]', 0.0,
                       'joint speed limits (rad/s or m/s, 1e-6 to 1e6): one for all or one per '
                       'joint; 0 = instantaneous', speed, '0', dynamic_typing=True),
+        ParameterSpec('controller_name', 'string', 'joint_trajectory_controller',
+                      'serve <controller_name>/follow_joint_trajectory (FollowJointTrajectory) '
+                      'and <controller_name>/controller_state, and take trajectories on '
+                      '<controller_name>/joint_trajectory, as joint_trajectory_controller; '
+                      'empty: none of them', controller_name, '`joint_trajectory_controller`',
+                      read_only=True),
+        ParameterSpec('allow_partial_joints_goal', 'bool', False,
+                      'a FollowJointTrajectory goal may name some joints; the others hold',
+                      flag, 'false'),
+        ParameterSpec('action_monitor_rate', 'double', 20.0,
+                      'rate of FollowJointTrajectory feedback (Hz, 1 to 100)',
+                      rate_between(1.0, 100.0), '20', read_only=True, dynamic_typing=True),
+        ParameterSpec('path_tolerance', 'double', 0.0,
+                      "a goal's default position tolerance on the way (rad or m, 0 to 1e6; "
+                      '0 = none), for a joint whose goal gives 0', tolerance, '0',
+                      dynamic_typing=True),
+        ParameterSpec('goal_tolerance', 'double', 0.01,
+                      "a goal's default position tolerance at the end (rad or m, 0 to 1e6; "
+                      '0 = none), for a joint whose goal gives 0', tolerance, '0.01',
+                      dynamic_typing=True),
+        ParameterSpec('goal_time_tolerance', 'double', 0.0,
+                      "a goal's default time after its last point to be within the goal "
+                      'tolerance (s, 0 to 1e6; 0 = until the robot comes to rest)', tolerance,
+                      '0', dynamic_typing=True),
         ParameterSpec('sim_rate', 'double', 100.0,
                       'rate of the motion toward targets and along trajectories (Hz, 1 to 1000)',
                       rate_between(1.0, 1000.0), '100', read_only=True, dynamic_typing=True),

@@ -1,11 +1,11 @@
 """
-The simulator with its browser panel, robot_state_publisher and RViz.
+The simulator with its browser panel and RViz.
 
 ros2 launch dh_robot_sim view.launch.py preset:=puma560 port:=8080
 The panel (open the address it prints) sends joint_commands only when a person edits a
 joint, so Home, Random, trajectories and target poses are never undone by it, as
-joint_state_publisher_gui's 10 Hz republishing would. The simulator publishes
-joint_states, which robot_state_publisher turns into TF for every D-H frame.
+joint_state_publisher_gui's 10 Hz republishing would. The simulator publishes TF for every
+link itself (/tf, /tf_static), so no robot_state_publisher is needed.
 """
 
 import os
@@ -25,8 +25,6 @@ def generate_launch_description():
                               description='preset name or preset/params YAML path'),
         Node(package='dh_robot_sim', executable='dh_sim_node', name='dh_sim_node',
              output='screen', parameters=[{'preset': LaunchConfiguration('preset')}]),
-        Node(package='robot_state_publisher', executable='robot_state_publisher',
-             name='robot_state_publisher', output='screen'),
         DeclareLaunchArgument('port', default_value='8080', description="the panel's port"),
         Node(package='dh_robot_sim', executable='dh_sim_panel', name='dh_sim_panel',
              output='screen', arguments=['--port', LaunchConfiguration('port')]),

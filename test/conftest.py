@@ -34,6 +34,28 @@ def context():
 
 
 @pytest.fixture
+def sim(context):
+    """Return a factory of (in-process DhSimNode, Probe spinning it) for given parameters."""
+    from dh_robot_sim.ros.node import DhSimNode
+    from rclpy.parameter import Parameter
+    from ros_harness import Probe
+    made = []
+
+    def make(namespace='', **parameters):
+        node = DhSimNode(context=context, namespace=namespace or '/', parameter_overrides=[
+            Parameter(name, value=value) for name, value in parameters.items()])
+        probe = Probe(context, namespace, extra_nodes=[node])
+        made.append((node, probe))
+        probe.wait_for_subscriber()
+        return node, probe
+
+    yield make
+    for node, probe in made:
+        probe.close()
+        node.destroy_node()
+
+
+@pytest.fixture
 def simulators():
     """Yield a starter of dh_sim_node subprocesses; any still running are killed after."""
     from ros_harness import Simulator

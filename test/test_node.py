@@ -13,6 +13,7 @@ from dh_robot_sim.parameters import (parameter_problem, PARAMETERS, robot_from_p
                                      ROBOT_PARAMETERS, robot_to_parameters)
 from dh_robot_sim.presets import write_parameters_file
 from dh_robot_sim.ros import node as node_module
+from dh_robot_sim.ros import trajectory_action as trajectory_module
 from dh_robot_sim.ros.conversions import matrix_to_pose, pose_to_matrix
 from dh_robot_sim.ros.lifecycle import StartupError
 from dh_robot_sim.ros.node import DhSimNode
@@ -34,23 +35,9 @@ import yourdfpy
 pytestmark = pytest.mark.ros
 
 
-@pytest.fixture
-def sim(context):
-    """Return a factory of (node, probe) for given parameter overrides."""
-    made = []
-
-    def make(namespace='', **parameters):
-        node = DhSimNode(context=context, namespace=namespace or '/', parameter_overrides=[
-            Parameter(name, value=value) for name, value in parameters.items()])
-        probe = Probe(context, namespace, extra_nodes=[node])
-        made.append((node, probe))
-        probe.wait_for_subscriber()
-        return node, probe
-
-    yield make
-    for node, probe in made:
-        probe.close()
-        node.destroy_node()
+def take_trajectory(node, serialized):
+    """Give ``node`` a serialized joint_trajectory, as its helper thread does, at once."""
+    node._trajectories.follow(node._trajectories.unpack(serialized))
 
 
 def spin_until_logged(probe, capfd, words, timeout=10.0):
@@ -228,6 +215,17 @@ def test_the_node_declares_exactly_the_parameter_table(sim):
         result = node.set_parameters([Parameter(name, value=value)])[0]
         assert not result.successful
         assert result.reason == parameter_problem(name, value) or 'read-only' in result.reason
+
+
+def test_a_table_parameter_given_beside_the_preset_keeps_its_value(sim):
+    node, probe = sim(preset='scara', base_xyz=[1.5, 0.0, 0.0], joint_max=[2.0, 2.0, 0.1, 3.0])
+    scara = load_preset('scara')
+    np.testing.assert_allclose(node.robot.base[:3, 3], [1.5, 0.0, 0.0])
+    np.testing.assert_allclose(node.robot.upper, [2.0, 2.0, 0.1, 3.0])
+    np.testing.assert_allclose(node.robot.lower, scara.lower)  # the rest is the preset's
+    assert probe.set_parameters(preset='puma560')[0].successful  # at run time it fills all
+    assert probe.spin_until(lambda: node.get_parameter('base_xyz').value == [0.0, 0.0, 0.0]
+                            and len(node.get_parameter('joint_max').value) == 6)
 
 
 def test_robot_description_gives_the_same_pose_as_fk(sim):
@@ -638,8 +636,8 @@ def test_a_trajectory_of_too_many_points_is_refused_before_it_is_unpacked(sim, c
     node, probe = sim(preset='puma560')
     probe.spin_until(lambda: probe.states)
     unpacked = []
-    real = node_module.deserialize_message
-    monkeypatch.setattr(node_module, 'deserialize_message',
+    real = trajectory_module.deserialize_message
+    monkeypatch.setattr(trajectory_module, 'deserialize_message',
                         lambda *args: unpacked.append(1) or real(*args))
     # 2001 empty points: far under the byte bound, so only the count can refuse it
     many = trajectory_message(['joint1'], [(k + 1.0, [], []) for k in range(2001)])
@@ -796,7 +794,7 @@ def test_fuzzed_good_trajectories_are_taken_and_end_at_the_clamped_last_point(
         fuzz_node, trajectory):
     names, points = trajectory
     fuzz_node._motion.stop()
-    fuzz_node._on_trajectory(serialize_message(trajectory_message(names, points)))
+    take_trajectory(fuzz_node, serialize_message(trajectory_message(names, points)))
     taken = fuzz_node._motion.trajectory
     assert taken is not None  # every one of these is valid
     robot = fuzz_node.robot
@@ -827,7 +825,7 @@ def test_fuzzed_trajectories_are_taken_or_refused(fuzz_node, names, points):
             positions=positions, velocities=velocities,
             time_from_start=Duration(sec=whole, nanosec=int((finite - math.floor(finite)) * 1e9)
                                      % 10 ** 9)))
-    fuzz_node._on_trajectory(serialize_message(message))
+    take_trajectory(fuzz_node, serialize_message(message))
     if fuzz_node._motion.trajectory is not None:
         trajectory = fuzz_node._motion.trajectory
         assert np.all(np.isfinite(trajectory.positions))
@@ -938,7 +936,7 @@ def test_with_speed_limits_a_partial_command_applies_to_the_target(sim):
 @pytest.mark.parametrize('interrupt', ['command', 'home', 'target'])
 def test_any_command_cancels_a_running_trajectory(sim, interrupt):
     node, probe = sim(preset='puma560')
-    node._on_trajectory(serialize_message(
+    take_trajectory(node, serialize_message(
         trajectory_message(['joint1'], [(30.0, [1.0], [])])))
     assert node._motion.trajectory is not None
     if interrupt == 'command':
@@ -957,13 +955,13 @@ def test_trajectory_timing_follows_the_header_stamp(sim):
     now = node.get_clock().now().nanoseconds * 1e-9
     message = trajectory_message(['joint1'], [(0.5, [0.8], [])])
     message.header.stamp.sec, message.header.stamp.nanosec = int(now) + 3, 250_000_000
-    node._on_trajectory(serialize_message(message))
+    take_trajectory(node, serialize_message(message))
     assert node._motion.start == pytest.approx(int(now) + 3.25, abs=1e-9)
     q, done = node._motion.step(node.q, int(now) + 3.0, node.robot.lower, node.robot.upper)
     assert q[0] == 0.0 and not done  # before its stamp it holds
     q, done = node._motion.step(q, int(now) + 3.5, node.robot.lower, node.robot.upper)
     assert q[0] == pytest.approx(0.4)  # half way, a quarter second after the stamp
-    node._on_trajectory(serialize_message(trajectory_message(['joint1'], [(0.5, [0.8], [])])))
+    take_trajectory(node, serialize_message(trajectory_message(['joint1'], [(0.5, [0.8], [])])))
     assert abs(node._motion.start - node.get_clock().now().nanoseconds * 1e-9) < 5.0
 
 

@@ -2,7 +2,8 @@
 A hostile peer against a real dh_sim_node process, over DDS, driven by hypothesis.
 
 Each case is a few things any peer on the graph may do: set any parameter to any value
-of any type, call any service, publish anything on any subscription. After each case
+of any type, call any service, publish anything on any subscription, send any
+FollowJointTrajectory goal or a flood of them, and cancel goals that are not there. After each case
 the node is alive, everything it published is finite and inside the limits of the robot
 it described, and a good command is still answered.
 """
@@ -11,6 +12,9 @@ import math
 import os
 import xml.etree.ElementTree as ElementTree
 
+from action_msgs.srv import CancelGoal
+from control_msgs.action import FollowJointTrajectory
+from control_msgs.msg import JointTolerance
 from dh_robot_sim.parameters import MAX_TEXT, PARAMETERS, PRESET_NAMES as PRESETS
 from dh_robot_sim.ros.parameter_server import MAX_REQUEST_NAMES
 from geometry_msgs.msg import PoseStamped
@@ -20,6 +24,7 @@ import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 import rclpy
+from rclpy.action import ActionClient
 from ros_harness import Probe, Simulator
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -28,6 +33,7 @@ pytestmark = pytest.mark.ros
 
 ANSWER_TIMEOUT = 5.0  # s: a liveness bound; bench/stall.py measures the real figure
 SERVICES = ('home', 'random', 'set', 'workspace', 'save')
+FOLLOW = 'joint_trajectory_controller/follow_joint_trajectory'
 
 numbers = st.one_of(st.floats(), st.floats(-10.0, 10.0), st.integers(-10, 10).map(float))
 names = st.one_of(st.sampled_from(['joint1', 'joint2', 'joint6', 'j', '']),
@@ -74,8 +80,37 @@ trajectory = st.tuples(st.just('trajectory'), st.tuples(
     st.lists(names, max_size=3),
     st.lists(st.tuples(numbers, st.lists(numbers, max_size=3), st.lists(numbers, max_size=3)),
              max_size=4)))
+durations = st.tuples(st.integers(-2 ** 31, 2 ** 31 - 1), st.integers(0, 999_999_999))
+tolerances = st.lists(st.tuples(names, numbers, numbers), max_size=3)
+goal = st.tuples(st.just('goal'), st.tuples(
+    st.lists(names, max_size=7),
+    st.lists(st.tuples(durations, st.lists(numbers, max_size=7), st.lists(numbers, max_size=7),
+                       st.lists(numbers, max_size=7)), max_size=4),
+    tolerances, tolerances, durations, durations))
+# A flood of goals, as many as a client's own response queue (depth 10) holds; and cancels
+# of goals that are not, or no longer, the node's.
+goal_flood = st.tuples(st.just('flood'), st.integers(2, 10))
+cancel = st.tuples(st.just('cancel'), st.binary(min_size=16, max_size=16))
 actions = st.lists(st.one_of(set_parameter, repeated_preset, call_service, joint_command,
-                             target_pose, trajectory), min_size=1, max_size=5)
+                             target_pose, trajectory, goal, goal_flood, cancel),
+                   min_size=1, max_size=5)
+
+
+def hostile_goal(joint_names, points, path, goal, goal_time, stamp):
+    """Return a FollowJointTrajectory goal of whatever hypothesis drew."""
+    message = FollowJointTrajectory.Goal()
+    message.trajectory.joint_names = joint_names
+    message.trajectory.header.stamp.sec, message.trajectory.header.stamp.nanosec = stamp
+    for (sec, nanosec), positions, velocities, accelerations in points:
+        point = JointTrajectoryPoint(positions=positions, velocities=velocities,
+                                     accelerations=accelerations)
+        point.time_from_start.sec, point.time_from_start.nanosec = sec, nanosec
+        message.trajectory.points.append(point)
+    for field, drawn in (('path_tolerance', path), ('goal_tolerance', goal)):
+        setattr(message, field, [JointTolerance(name=name, position=position, velocity=velocity)
+                                 for name, position, velocity in drawn])
+    message.goal_time_tolerance.sec, message.goal_time_tolerance.nanosec = goal_time
+    return message
 
 
 def urdf_limits(description):
@@ -93,6 +128,8 @@ class Peer(Probe):
 
     def __init__(self, context):
         super().__init__(context)
+        self.follow = ActionClient(self.node, FollowJointTrajectory, FOLLOW)
+        self.cancels = self.node.create_client(CancelGoal, f'{FOLLOW}/_action/cancel_goal')
         self.parameters = self.node.create_client(SetParameters, 'dh_sim_node/set_parameters')
         self.atomically = self.node.create_client(SetParametersAtomically,
                                                   'dh_sim_node/set_parameters_atomically')
@@ -116,6 +153,20 @@ class Peer(Probe):
             assert future.result().result.successful == (  # only the last is loaded
                 len(detail) <= MAX_REQUEST_NAMES and detail[-1] in PRESETS
                 and all(len(name) <= MAX_TEXT for name in detail))
+        elif kind in ('goal', 'flood'):
+            goals = [hostile_goal(*detail)] if kind == 'goal' else [
+                hostile_goal(['joint1'], [((1, 0), [0.1 * k], [], [])], [], [], (0, 0),
+                             (0, 0)) for k in range(detail)]
+            assert self.spin_until(self.follow.server_is_ready)
+            futures = [self.follow.send_goal_async(g) for g in goals]
+            assert self.spin_until(lambda: all(f.done() for f in futures), ANSWER_TIMEOUT), \
+                'FollowJointTrajectory goal unanswered'
+        elif kind == 'cancel':
+            request = CancelGoal.Request()
+            request.goal_info.goal_id.uuid = list(detail)
+            assert self.spin_until(self.cancels.service_is_ready)
+            future = self.cancels.call_async(request)
+            assert self.spin_until(future.done, ANSWER_TIMEOUT), 'cancel unanswered'
         elif kind == 'call':
             future = self.call_async(detail)
             assert self.spin_until(future.done, 60.0), f'~/{detail} unanswered'

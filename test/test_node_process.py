@@ -1,5 +1,6 @@
 """dh_sim_node as users run it: the colcon-installed executable, over DDS, and signals."""
 
+import os
 import signal
 import subprocess
 import time
@@ -10,7 +11,7 @@ from dh_robot_sim.presets import write_parameters_file
 from dh_robot_sim.robot import MAX_JOINTS
 import numpy as np
 import pytest
-from ros_harness import executable, Probe
+from ros_harness import executable, Probe, Simulator
 
 pytestmark = pytest.mark.ros
 
@@ -211,3 +212,31 @@ def test_a_signal_at_any_moment_of_start_up_or_run_ends_the_node_cleanly(simulat
         code, err = simulator.stop(sig, timeout=5.0)
         assert code == 0 or (code == -sig and err == ''), (delay, code, err[-3000:])
         assert 'Traceback' not in err and 'terminate' not in err, (delay, err[-3000:])
+
+
+def test_without_control_msgs_and_tf2_msgs_the_node_says_so_in_one_line_and_runs(
+        tmp_path, context):
+    for package in ('control_msgs', 'tf2_msgs'):  # found before the venv's: a bare route
+        (tmp_path / package).mkdir()
+        (tmp_path / package / '__init__.py').write_text("raise ImportError('hidden')\n")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        filter(None, [str(tmp_path), os.environ.get('PYTHONPATH')])))
+    simulator = Simulator('-p', 'preset:=puma560', '-r', '__ns:=/bare', env=env)
+    probe = Probe(context, '/bare')
+    try:
+        probe.wait_for_subscriber(timeout=20.0)
+        q = np.radians([10, -20, 30, 0, 45, 0])
+        np.testing.assert_allclose(probe.command_and_wait([], q).position, q)
+        published = {name for node in ('dh_sim_node', '_dh_sim_node_trajectories')
+                     for name, _ in probe.node.get_publisher_names_and_types_by_node(
+                         node, '/bare')}
+        assert '/bare/joint_states' in published
+        assert not [name for name in published if name == '/tf' or 'controller' in name]
+    finally:
+        probe.close()
+        code, err = simulator.stop()
+    assert code == 0 and 'Traceback' not in err, err[-3000:]
+    lines = [line for line in err.splitlines() if 'not installed' in line]
+    assert len(lines) == 1, err
+    assert 'control_msgs and tf2_msgs not installed: no FollowJointTrajectory, no /tf' in \
+        lines[0] and 'make build' in lines[0]

@@ -165,3 +165,20 @@ def test_each_program_runs_with_the_python_of_the_distro_built_last():
         with open(os.path.join(get_package_prefix('dh_robot_sim'), 'lib', 'dh_robot_sim',
                                program)) as stream:
             assert stream.readline().strip() == f'#!{sys.executable}', program
+
+
+def test_the_moveit_controllers_file_names_the_nodes_action_and_the_pumas_joints():
+    import yaml
+    from dh_robot_sim import load_preset
+    from dh_robot_sim.parameters import PARAMETER_SPECS
+    with open(README, encoding='utf-8') as stream:
+        text = stream.read()
+    section = text[text.index('### Driving it with MoveIt'):]
+    block = section[section.index('```yaml\n') + 8:section.index('```\n', 1)]
+    manager = yaml.safe_load(block)['moveit_simple_controller_manager']
+    name = PARAMETER_SPECS['controller_name'].default
+    assert manager['controller_names'] == [name]
+    controller = manager[name]
+    assert (controller['type'], controller['action_ns'], controller['default']) == (
+        'FollowJointTrajectory', 'follow_joint_trajectory', True)
+    assert controller['joints'] == list(load_preset('puma560').joint_names)

@@ -66,5 +66,15 @@ def guard_clock(node, refuse):
     subscription.callback = guarded
 
 
-__all__ = ['guard_clock', 'PublisherEventCallbacks', 'quiet_publisher', 'quiet_subscription',
-           'SubscriptionEventCallbacks', 'take_queued']
+def compat_parameter_overrides(node):
+    """
+    Return the names of the parameters given to ``node`` at start-up.
+
+    They come from the command line, a params file or ``parameter_overrides``; rclpy keeps
+    them in Node._parameter_overrides (Humble to Kilted) and has no public call for them.
+    """
+    return tuple(getattr(node, '_parameter_overrides', {}))
+
+
+__all__ = ['compat_parameter_overrides', 'guard_clock', 'PublisherEventCallbacks',
+           'quiet_publisher', 'quiet_subscription', 'SubscriptionEventCallbacks', 'take_queued']

@@ -43,6 +43,10 @@ class HelperThread:
         """Start spinning, once the helper's services are created."""
         self._thread.start()
 
+    def wake(self):
+        """Wake the thread from rcl's wait: a coroutine it runs has something to do."""
+        self._wake.trigger()
+
     def _spin(self):
         try:
             while not self.stopping.is_set() and self.node.context.ok():

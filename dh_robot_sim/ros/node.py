@@ -16,25 +16,26 @@ import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
-from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-from .compat import guard_clock, quiet_publisher, quiet_subscription, take_queued
-from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count
+from .compat import (compat_parameter_overrides, guard_clock, quiet_publisher,
+                     quiet_subscription, take_queued)
+from .conversions import stamp_seconds
+from .helper import Handoff
 from .lifecycle import init_or_report, run_node, shortened, StartupError
 from .marker_publisher import MarkerPublisher
 from .parameter_server import ParameterServer
 from .qos import COMMAND_QUEUE_DEPTH, DEFAULT_DEPTH, LATCHED
 from .state_publisher import StatePublisher
+from .tf_publisher import tf_available, TfPublisher
+from .trajectory_action import actions_available, TrajectoryServer
 from .workspace_server import WorkspaceServer
 from ..commands import CommandRefused, interpret_command, interpret_target
 from ..markers import RobotScene
-from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_POINTS, Motion, Trajectory,
-                      TrajectoryRefused, velocity_limits)
+from ..motion import Motion, Trajectory, TrajectoryRefused, velocity_limits
 from ..parameters import (as_floats, NUMBER_LISTS, parameter_problem, PARAMETERS,
                           robot_from_parameters, ROBOT_PARAMETERS, to_radians)
 from ..presets import preset_parameters, save_header, save_target, Saves
@@ -68,6 +69,8 @@ class DhSimNode(Node):
         except ValueError as error:
             raise StartupError(shortened(str(error)))
         except Exception as error:  # noqa: B902 - rclpy's parameter exceptions vary by distro
+            if not self.context.ok():  # a signal ended the context: an ending, not a bad table
+                raise
             raise StartupError(shortened(f'{type(error).__name__}: {error}'.splitlines()[0]))
         self._rng = np.random.default_rng()
         self._saves = Saves()
@@ -80,11 +83,31 @@ class DhSimNode(Node):
                                    '/clock; nothing moves until it is published')
         self._motion = Motion(limits, 1.0 / self._value('sim_rate'))
         self._motion_timer = None
+        self._last_step = None
         self._pending_preset = None
         self._preset_timer = None
         self._frame_id = self._value('frame_id')
 
         self._state = StatePublisher(self, self._frame_id)
+        self._tf = None
+        if self._value('publish_tf') and tf_available():
+            self._tf = TfPublisher(self, self._value('frame_prefix'))
+        controller = self._value('controller_name')
+        # joint_trajectory, and JTC's topic and action, come in on a thread of their own.
+        self._trajectories = TrajectoryServer(
+            self, ['joint_trajectory'] + ([f'{controller}/joint_trajectory'] if controller
+                                          else []),
+            controller if actions_available() else '', Handoff(self), self._value,
+            lambda kind, detail: self._warn(kind, detail))
+        missing = [(package, lost) for package, wanted, available, lost in (
+            ('control_msgs', controller, actions_available(), 'no FollowJointTrajectory'),
+            ('tf2_msgs', self._value('publish_tf'), tf_available(), 'no /tf'))
+            if wanted and not available]
+        if missing:
+            self.get_logger().warning(
+                f"{' and '.join(p for p, _ in missing)} not installed: "
+                f"{', '.join(lost for _, lost in missing)} (on the PyPI route `make build` "
+                'builds them; see interfaces/README.md)')
         self._description_pub = self.create_publisher(String, 'robot_description', LATCHED,
                                                       **quiet_publisher())
         workspace_pub = self.create_publisher(MarkerArray, 'workspace_markers', LATCHED,
@@ -97,9 +120,6 @@ class DhSimNode(Node):
             **quiet_subscription())
         self.create_subscription(PoseStamped, 'target_pose', self._on_target_pose,
                                  DEFAULT_DEPTH, **quiet_subscription())
-        # Taken serialized, so that an oversized one is refused before it is unpacked.
-        self.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory,
-                                 DEFAULT_DEPTH, raw=True, **quiet_subscription())
         # Not self._services: rclpy's Node keeps its own list under that name, and the
         # parameter services would drop out of the wait set.
         self._trigger_services = [
@@ -110,6 +130,9 @@ class DhSimNode(Node):
         self._install(robot, self._robot_parameters())
         self._state_timer = self.create_timer(1.0 / self._value('publish_rate'),
                                               self._publish_state)
+        # Their threads serve peers at once: only now is there a robot to serve.
+        self._workspace.start()
+        self._trajectories.start()
         self.get_logger().info(shortened(f'{robot!r}: {", ".join(robot.joint_names)}; commands '
                                          f'on {self._command_sub.topic_name}'))
 
@@ -128,7 +151,9 @@ class DhSimNode(Node):
             if problem:
                 raise ValueError(problem)
         if len(self._value('joint_types')) == 0:
-            self._fill_table(to_radians(preset_parameters(self._value('preset'))))
+            # What the command line or a params file gives beside the preset wins over it.
+            given = set(ROBOT_PARAMETERS) & set(compat_parameter_overrides(self))
+            self._fill_table(to_radians(preset_parameters(self._value('preset'))), keep=given)
         else:  # integer lists as float lists, so that param get shows doubles
             self.set_parameters([Parameter(name, value=as_floats(self._value(name)))
                                  for name in NUMBER_LISTS
@@ -139,12 +164,13 @@ class DhSimNode(Node):
             raise ValueError(problem)
         return robot
 
-    def _fill_table(self, values):
-        """Set the robot parameters to ``values``, a preset as returned by to_radians."""
+    def _fill_table(self, values, keep=()):
+        """Set the robot parameters but ``keep`` to ``values`` (a preset, from to_radians)."""
         values = dict(values)
         if not any(values['joint_offset']):  # empty = zeros, whatever the joint count
             values['joint_offset'] = []
-        self.set_parameters([Parameter(name, value=values[name]) for name in ROBOT_PARAMETERS])
+        self.set_parameters([Parameter(name, value=values[name]) for name in ROBOT_PARAMETERS
+                             if name not in keep])
 
     def _robot_parameters(self):
         return {name: self._value(name) for name in ROBOT_PARAMETERS}
@@ -173,6 +199,7 @@ class DhSimNode(Node):
                 self._preset_timer = self.create_timer(0.0, self._apply_pending_preset)
         if limits is not None:
             self._motion.set_limits(limits)
+            self._publish_description()
         return SetParametersResult(successful=True)
 
     def _rclpy_parameter_problem(self, parameter):
@@ -203,14 +230,23 @@ class DhSimNode(Node):
         self._installed_parameters = parameters
         self.q = robot.home.copy()
         self._motion.stop()
-        self._description_pub.publish(String(data=robot_to_urdf(robot, root_link=self._frame_id)))
+        self._publish_description()
+        if self._tf is not None:
+            self._tf.install(robot, self._frame_id)
         self._markers.install(RobotScene(robot, show_frames=self._value('show_frames'),
                                          show_readout=self._value('show_readout')))
         self._publish_state()
 
+    def _publish_description(self):
+        """Publish the URDF of the robot, with its joints' speed limits, on robot_description."""
+        self._description_pub.publish(String(data=robot_to_urdf(
+            self.robot, root_link=self._frame_id, velocity_limits=self._motion.limits)))
+
     def _publish_state(self):
-        """Publish the state at q: pose, joint_states, and the rest for their readers."""
-        self._state.publish(self.q)
+        """Publish the state at q: pose, joint_states, /tf, and the rest for their readers."""
+        stamp = self._state.publish(self.q)
+        if self._tf is not None:
+            self._tf.publish(self.q, stamp)
 
     def _move_to(self, q):
         """Take configuration ``q`` (inside the limits) and publish the new state."""
@@ -277,6 +313,7 @@ class DhSimNode(Node):
         if outcome.clamped:
             self._warn('joint_commands clamped to the limits',
                        lambda: outcome.clamp_report(self.robot))
+        self._take_over('a joint_commands message')
         self._command_to(outcome.q)
 
     def _on_target_pose(self, message):
@@ -295,43 +332,62 @@ class DhSimNode(Node):
                        f'residual {result.position_error:.3g} m, '
                        f'{result.orientation_error:.3g} rad')
             return
+        self._take_over('a target_pose')
         self._command_to(result.q)
 
-    def _on_trajectory(self, serialized):
-        """Follow a joint_trajectory from now (or its stamp); an empty one stops the current."""
-        if len(serialized) > MAX_TRAJECTORY_BYTES:
-            self._warn('joint_trajectory refused', f'{len(serialized):,} bytes, more than '
-                       f'the {MAX_TRAJECTORY_BYTES:,} a trajectory may have')
-            return
-        points = trajectory_point_count(serialized)
-        if points is None:
-            self._warn('joint_trajectory refused', 'not a JointTrajectory in CDR')
-            return
-        if points > MAX_TRAJECTORY_POINTS:
-            self._warn('joint_trajectory refused', f'{points:,} points, more than the '
-                       f'{MAX_TRAJECTORY_POINTS:,} a trajectory may have')
-            return
-        message = deserialize_message(serialized, JointTrajectory)
-        if not message.points:
-            if self._motion.trajectory is not None:
-                self._motion.stop()
-            self._info('joint_trajectory with no points', 'stopped')
-            return
+    def follow_trajectory_arrays(self, arrays, stamp, what):
+        """
+        Follow a trajectory (from trajectory_arrays) from ``stamp``, or now for a zero one.
+
+        Refused with a warning when it is not a trajectory of this robot; ``what`` names
+        it to a goal it takes over.
+        """
         try:
-            trajectory = Trajectory(self.robot, *trajectory_arrays(message))
+            trajectory = Trajectory(self.robot, *arrays)
         except TrajectoryRefused as refusal:
             self._warn('joint_trajectory refused', refusal)
             return
         if trajectory.clamped:
             self._warn('joint_trajectory clamped to the limits', '; '.join(trajectory.clamped))
-        stamp = message.header.stamp
-        start = stamp_seconds(stamp) if stamp.sec or stamp.nanosec else self._now()
-        self._motion.follow(trajectory, start, self.q)
-        self._wake_motion()
+        start = stamp_seconds(stamp) if stamp.sec or stamp.nanosec else self.now()
+        self._take_over(what)
+        self.follow_goal(trajectory, start)
+
+    def stop_motion(self, why):
+        """Stop a trajectory being followed: ``why`` (a trajectory with no points) is logged."""
+        if self._motion.trajectory is not None:
+            self._motion.stop()
+        self._info(why, 'stopped')
 
     # ------------------------------------------------------------------ motion
-    def _now(self):
+    def now(self):
+        """Return the time (s) on the node's clock: the motion's, and the stamps'."""
         return self.get_clock().now().nanoseconds * 1e-9
+
+    def follow_goal(self, trajectory, start):
+        """Follow ``trajectory`` from ``start`` (s), its first segment from where q is."""
+        self._motion.follow(trajectory, start, self.q)
+        self._last_step = None
+        self._wake_motion()
+
+    def hold(self):
+        """Stop where the robot is: the goal or trajectory is dropped."""
+        self._motion.stop()
+
+    def moving(self):
+        """Return True while the robot still heads for a goal or along a trajectory."""
+        return self._motion.moving
+
+    def following(self):
+        """Return (trajectory, start s, its joints' values then) being followed, or None."""
+        motion = self._motion
+        if motion.trajectory is None:
+            return None
+        return motion.trajectory, motion.start, motion.start_values
+
+    def _take_over(self, what):
+        """Abort a FollowJointTrajectory goal that ``what`` now replaces."""
+        self._trajectories.take_over(what)
 
     def _wake_motion(self):
         """Create the sim_rate motion timer, if it is not running."""
@@ -340,9 +396,12 @@ class DhSimNode(Node):
 
     def _on_motion_timer(self):
         """Step toward the goal, or along the trajectory, within the speed limits."""
-        q, done = self._motion.step(self.q, self._now(), self.robot.lower, self.robot.upper)
+        now = self.now()
+        q, done = self._motion.step(self.q, now, self.robot.lower, self.robot.upper)
         if not np.array_equal(q, self.q):
             self._move_to(q)
+        last, self._last_step = self._last_step, now
+        self._trajectories.step(now, self._motion.period if last is None else now - last)
         if done and self._motion_timer is not None:
             self.destroy_timer(self._motion_timer)
             self._motion_timer = None
@@ -350,12 +409,14 @@ class DhSimNode(Node):
     # ------------------------------------------------------------------ services
     def _on_home(self, request, response):
         """~/home: move to the home configuration."""
+        self._take_over('~/home')
         self._command_to(self.robot.home.copy())
         return _answer(response, True, f'home: {self._describe(self.robot.home)}')
 
     def _on_random(self, request, response):
         """~/random: move to a configuration drawn uniformly inside the limits."""
         q = self.robot.random(self._rng)
+        self._take_over('~/random')
         self._command_to(q)
         return _answer(response, True, f'random: {self._describe(q)}')
 
@@ -373,6 +434,7 @@ class DhSimNode(Node):
             kind = 'set refused, the running robot is unchanged'
             self._warn(kind, error)
             return _answer(response, False, shortened(f'{kind}: {error}'))
+        self._take_over('~/set')
         self._motion.set_limits(limits)
         self._install(robot, parameters)
         detail = f'{robot!r}, home {self._describe(self.q)}'
@@ -400,8 +462,8 @@ class DhSimNode(Node):
         return _answer(response, True, written)
 
     def destroy_node(self):
-        """Stop the ~/workspace and parameter threads, then destroy the node."""
-        for helper in ('_workspace', '_parameter_server'):
+        """Stop the trajectory, ~/workspace and parameter threads, then destroy the node."""
+        for helper in ('_trajectories', '_workspace', '_parameter_server'):
             if getattr(self, helper, None) is not None:
                 getattr(self, helper).destroy()
                 setattr(self, helper, None)

@@ -38,7 +38,11 @@ class StatePublisher:
         self._pose_message.header.frame_id = self._frame_id
 
     def publish(self, q):
-        """Publish the pose, joint_states, and for their readers the transform and w, at q."""
+        """
+        Publish the pose, joint_states, and for their readers the transform and w, at q.
+
+        Return the stamp they carry (builtin_interfaces/Time).
+        """
         robot = self.robot
         stamp = self._node.get_clock().now().to_msg()
         wants_manipulability = self.manipulability.get_subscription_count() > 0
@@ -59,6 +63,7 @@ class StatePublisher:
         if wants_manipulability:
             self.manipulability.publish(
                 Float64(data=robot.manipulability(q, jacobian=jacobian)))
+        return stamp
 
 
 __all__ = ['StatePublisher']

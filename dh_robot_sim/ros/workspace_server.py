@@ -37,6 +37,9 @@ class WorkspaceServer:
         self._helper = HelperThread(node, 'workspace')
         self._helper.node.create_service(
             Trigger, f'{node.get_fully_qualified_name()}/workspace', self._on_workspace)
+
+    def start(self):
+        """Start serving, once the node has a robot to sample."""
         self._helper.start()
 
     def clear(self, frame_id):

@@ -1,0 +1,404 @@
+"""
+Trajectories in: joint_trajectory, and FollowJointTrajectory with controller_state.
+
+FollowJointTrajectory has joint_trajectory_controller's semantics.
+
+Both come in on a helper thread (``_dh_sim_node_trajectories``), so that unpacking a large
+trajectory or goal never holds up the command path; every decision is made on the node's
+thread: a trajectory or goal is handed there to start, and a goal ends there, when the
+motion timer finds it done, out of tolerance, cancelled, or taken over. The helper then
+reports the outcome.
+
+Refusals (unknown, missing or repeated joints, sizes, NaN, times, bounds, tolerances) are
+goals accepted and at once aborted with INVALID_JOINTS or INVALID_GOAL and the reason in
+``error_string``: a goal callback can only say no, without a word.
+"""
+
+import threading
+
+import numpy as np
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rclpy.task import Future
+from trajectory_msgs.msg import JointTrajectory
+
+from .compat import quiet_publisher, quiet_subscription, take_queued
+from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count
+from .helper import HelperThread
+from .qos import DEFAULT_DEPTH
+from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES,
+                      Trajectory, TrajectoryRefused)
+from ..tolerances import first_violation, ToleranceRefused, Tolerances
+
+try:
+    from control_msgs.action import FollowJointTrajectory
+    from control_msgs.msg import JointTrajectoryControllerState
+except ImportError:  # a bare PyPI environment: make build was not run (interfaces/README.md)
+    FollowJointTrajectory = None
+
+Result = FollowJointTrajectory.Result if FollowJointTrajectory is not None else None
+MAX_OPEN_GOALS = 8  # accepted goals not yet reported: a flood is rejected beyond these
+RESULT_TIMEOUT = 30  # s that a goal's result is kept for a client to ask for it
+# A burst of goal or cancel requests from several clients waits here, not dropped at 10.
+REQUESTS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+EMPTY = 'a JointTrajectory with no points'
+
+
+def actions_available():
+    """Return True if control_msgs can be imported here."""
+    return FollowJointTrajectory is not None
+
+
+class Goal:
+    """A goal as the node follows it: its trajectory, tolerances, and how it ended."""
+
+    def __init__(self, handle):
+        self.handle = handle
+        self.names = []
+        self.trajectory = None
+        self.tolerances = None
+        self.start = 0.0
+        self.start_values = None
+        self.ended = Future()  # (outcome, Result): 'succeed', 'abort' or 'canceled'
+        self.feedback = None  # the latest (stamp, desired, actual) lists, for the helper
+
+    def end(self, outcome, error_code, error_string):
+        """Resolve the goal (on the node's thread); its helper reports it to the client."""
+        if not self.ended.done():
+            self.ended.set_result((outcome, Result(error_code=error_code,
+                                                   error_string=error_string)))
+
+
+class TrajectoryServer:
+    """
+    Take trajectories into ``node``: from topics, and as goals of a controller.
+
+    ``topics``: JointTrajectory topics; given ``controller_name``, also
+    ``<controller_name>/follow_joint_trajectory`` and ``<controller_name>/controller_state``.
+
+    ``node`` provides robot, q, follow_trajectory_arrays(arrays, stamp, what), stop_motion(),
+    follow_goal(trajectory, start), hold(), moving() and following(); ``handoff`` runs work
+    on its thread; ``settings(name)`` gives a parameter; ``log(kind, detail)`` warns.
+    """
+
+    def __init__(self, node, topics, controller_name, handoff, settings, log):
+        self._node = node
+        self._handoff = handoff
+        self._settings = settings
+        self._log = log
+        self.active = None  # the Goal being followed (node's thread)
+        self._lock = threading.Lock()  # guards _goals, read by the helper
+        self._goals = {}  # goal id bytes -> Goal, until reported
+        self._pending = None  # the newest topic trajectory, unpacked, for the node's thread
+        self._helper = HelperThread(node, 'trajectories')
+        for topic in topics:
+            # The node's own name for it: the helper takes no remapping of its own.
+            taken = [None]
+            taken[0] = self._helper.node.create_subscription(
+                JointTrajectory, node.resolve_topic_name(topic),
+                lambda serialized, taken=taken: self._take(serialized, taken[0]),
+                DEFAULT_DEPTH, raw=True, **quiet_subscription())
+        self._server = None
+        self._state_pub = None
+        self._last_q = None
+        if controller_name:
+            self._server = ActionServer(
+                self._helper.node, FollowJointTrajectory,
+                node.resolve_topic_name(f'{controller_name}/follow_joint_trajectory'),
+                self._execute, goal_callback=self._goal,
+                handle_accepted_callback=self._accepted, cancel_callback=self._cancel,
+                result_timeout=RESULT_TIMEOUT, goal_service_qos_profile=REQUESTS,
+                cancel_service_qos_profile=REQUESTS)
+            self._state_pub = node.create_publisher(
+                JointTrajectoryControllerState, f'{controller_name}/controller_state',
+                DEFAULT_DEPTH, **quiet_publisher())
+            self._feedback_timer = self._helper.node.create_timer(
+                1.0 / settings('action_monitor_rate'), self._publish_feedback)
+
+    def start(self):
+        """Start taking trajectories and goals, once the node has a robot to move."""
+        self._helper.start()
+
+    def _take(self, serialized, subscription):
+        """
+        Unpack a JointTrajectory (helper thread) and hand it to the node's thread.
+
+        Each replaces the one before, so of a backlog only the newest is unpacked, and of
+        those unpacked while the node's thread was busy only the newest is followed.
+        """
+        for _ in range(DEFAULT_DEPTH):
+            newer = take_queued(subscription)
+            if newer is None:
+                break
+            serialized = newer
+        unpacked = self.unpack(serialized)
+        if unpacked is None:
+            return
+        with self._lock:
+            waiting, self._pending = self._pending is not None, unpacked
+        if not waiting:
+            self._handoff.hand(self._follow_pending)
+
+    def unpack(self, serialized):
+        """
+        Return a serialized JointTrajectory as (arrays, stamp), EMPTY, or None if refused.
+
+        One refused for its size is refused, with a warning, before it is unpacked.
+        """
+        if len(serialized) > MAX_TRAJECTORY_BYTES:
+            self._log('joint_trajectory refused', f'{len(serialized):,} bytes, more than the '
+                      f'{MAX_TRAJECTORY_BYTES:,} a trajectory may have')
+            return None
+        points = trajectory_point_count(serialized)
+        if points is None:
+            self._log('joint_trajectory refused', 'not a JointTrajectory in CDR')
+            return None
+        if points > MAX_TRAJECTORY_POINTS:
+            self._log('joint_trajectory refused', f'{points:,} points, more than the '
+                      f'{MAX_TRAJECTORY_POINTS:,} a trajectory may have')
+            return None
+        message = deserialize_message(serialized, JointTrajectory)
+        if not message.points:
+            return EMPTY
+        return trajectory_arrays(message), message.header.stamp
+
+    def _follow_pending(self):
+        with self._lock:
+            pending, self._pending = self._pending, None
+        if pending is not None:
+            self.follow(pending)
+
+    def follow(self, unpacked):
+        """Follow an unpacked trajectory, or stop for EMPTY (node's thread)."""
+        if unpacked is EMPTY:
+            self.take_over('a joint_trajectory with no points')
+            self._node.stop_motion('joint_trajectory with no points')
+        elif unpacked is not None:
+            arrays, stamp = unpacked
+            self._node.follow_trajectory_arrays(arrays, stamp, 'a joint_trajectory message')
+
+    # ------------------------------------------------------------ helper thread
+    def _goal(self, request):
+        """Accept a goal (a bad one is aborted with the reason), unless too many are open."""
+        with self._lock:
+            open_goals = len(self._goals)
+        if open_goals >= MAX_OPEN_GOALS:
+            self._log('FollowJointTrajectory goal rejected',
+                      f'{open_goals} goals are still being reported')
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _accepted(self, handle):
+        """Take an accepted goal: unpack it here, start it on the node's thread."""
+        goal = Goal(handle)
+        with self._lock:
+            self._goals[bytes(handle.goal_id.uuid)] = goal
+        try:
+            request = handle.request
+            unpacked = self._unpack(request)
+        except (TrajectoryRefused, ToleranceRefused) as refusal:
+            goal.end('abort', Result.INVALID_GOAL, str(refusal))
+            unpacked = None
+        handle.execute()
+        if unpacked is not None:
+            self._handoff.hand(lambda: self._start(goal, *unpacked))
+
+    def _unpack(self, request):
+        """Return the goal's trajectory arrays, stamp and tolerances, or raise a refusal."""
+        trajectory = request.trajectory
+        points = len(trajectory.points)
+        if points > MAX_TRAJECTORY_POINTS:
+            raise TrajectoryRefused(f'{points:,} points, more than the '
+                                    f'{MAX_TRAJECTORY_POINTS:,} a trajectory may have')
+        if points * max(len(trajectory.joint_names), 1) > MAX_TRAJECTORY_VALUES:
+            raise TrajectoryRefused(f'{points:,} points of {len(trajectory.joint_names)} '
+                                    f'joints, more than the {MAX_TRAJECTORY_VALUES:,} values '
+                                    'a trajectory may have')
+        if request.multi_dof_trajectory.points or request.multi_dof_trajectory.joint_names:
+            raise TrajectoryRefused('a multi_dof_trajectory: the robot has no multi-DOF joints')
+        if request.component_path_tolerance or request.component_goal_tolerance:
+            raise ToleranceRefused('component tolerances: the robot has no multi-DOF joints')
+        if not points:
+            raise TrajectoryRefused('no points')
+        tolerances = [[(t.name, t.position, t.velocity) for t in given]
+                      for given in (request.path_tolerance, request.goal_tolerance)]
+        if len(tolerances[0]) + len(tolerances[1]) > 2 * MAX_TRAJECTORY_VALUES:
+            raise ToleranceRefused('more tolerances than joints a trajectory may have')
+        return (trajectory_arrays(trajectory), trajectory.header.stamp, tolerances,
+                stamp_seconds(request.goal_time_tolerance))
+
+    async def _execute(self, handle):
+        """Wait for the node's thread to end the goal; report its outcome."""
+        with self._lock:
+            goal = self._goals[bytes(handle.goal_id.uuid)]
+        outcome, result = await goal.ended
+        with self._lock:
+            self._goals.pop(bytes(handle.goal_id.uuid), None)
+        getattr(handle, outcome)()
+        return result
+
+    def _cancel(self, handle):
+        """Accept a cancel; the node's thread holds the robot where it is."""
+        with self._lock:
+            goal = self._goals.get(bytes(handle.goal_id.uuid))
+        if goal is None:
+            return CancelResponse.REJECT
+        self._handoff.hand(lambda: self._cancel_on_node(goal))
+        return CancelResponse.ACCEPT
+
+    def _publish_feedback(self):
+        """Send the active goal's latest desired, actual and error, at action_monitor_rate."""
+        with self._lock:
+            goals = list(self._goals.values())
+        for goal in goals:
+            if goal.ended.done():
+                continue  # reported by its execute coroutine, on this wake
+            sample, goal.feedback = goal.feedback, None
+            if sample is not None and goal.handle.is_active:
+                goal.handle.publish_feedback(self._feedback(goal, *sample))
+
+    def _feedback(self, goal, desired, desired_velocity, actual, actual_velocity):
+        """Return the Feedback of one sample, in the goal's joint order."""
+        feedback = FollowJointTrajectory.Feedback(joint_names=goal.names)
+        feedback.header.stamp = self._helper.node.get_clock().now().to_msg()
+        for point, positions, velocities in (
+                (feedback.desired, desired, desired_velocity),
+                (feedback.actual, actual, actual_velocity),
+                (feedback.error, desired - actual, desired_velocity - actual_velocity)):
+            point.positions, point.velocities = positions.tolist(), velocities.tolist()
+        return feedback
+
+    # ------------------------------------------------------------ node thread
+    def _start(self, goal, arrays, stamp, tolerances, goal_time):
+        """Start following ``goal``: the one running is aborted; a bad goal is refused."""
+        node = self._node
+        names = arrays[0]
+        if self.active is not None:
+            self._end(self.active, 'abort', Result.INVALID_GOAL,
+                      'preempted by a new FollowJointTrajectory goal')
+        try:
+            trajectory = Trajectory(node.robot, *arrays)
+            missing = [name for name in node.robot.joint_names if name not in names]
+            if missing and not self._settings('allow_partial_joints_goal'):
+                raise TrajectoryRefused(
+                    f"joint(s) {', '.join(missing)} missing (allow_partial_joints_goal is "
+                    'false)')
+            goal.tolerances = Tolerances(names, *tolerances, goal_time, (
+                self._settings('path_tolerance'), self._settings('goal_tolerance'),
+                self._settings('goal_time_tolerance')))
+        except (TrajectoryRefused, ToleranceRefused) as refusal:
+            code = Result.INVALID_JOINTS if 'joint(s)' in str(refusal) else Result.INVALID_GOAL
+            self._end(goal, 'abort', code, str(refusal))
+            return
+        if trajectory.clamped:
+            self._log('FollowJointTrajectory clamped to the limits',
+                      '; '.join(trajectory.clamped))
+        goal.names, goal.trajectory = names, trajectory
+        goal.start = stamp_seconds(stamp) if stamp.sec or stamp.nanosec else node.now()
+        goal.start_values = node.q[trajectory.joints].copy()
+        node.follow_goal(trajectory, goal.start)
+        self.active = goal
+
+    def _cancel_on_node(self, goal):
+        if goal is self.active:
+            self._node.hold()
+            self._end(goal, 'canceled', Result.SUCCESSFUL, 'canceled: the robot holds')
+
+    def _end(self, goal, outcome, error_code, error_string):
+        goal.end(outcome, error_code, error_string)
+        if goal is self.active:
+            self.active = None
+        self._helper.wake()
+
+    def take_over(self, what):
+        """Abort the running goal: ``what`` (a joint command, ~/home, ...) takes over."""
+        if self.active is not None and self._server is not None:
+            self._end(self.active, 'abort', Result.INVALID_GOAL, f'{what} took over')
+
+    def step(self, now, period):
+        """
+        Check the goal after a motion step to the node's q, and keep its feedback.
+
+        controller_state goes out too, while a goal or a joint_trajectory runs.
+
+        ``now``: s on the motion clock; ``period``: s since the last step.
+        """
+        node = self._node
+        goal = self.active
+        if goal is not None:
+            trajectory, start, start_values = goal.trajectory, goal.start, goal.start_values
+        else:
+            followed = node.following()
+            if followed is None:
+                self._last_q = None
+                return
+            trajectory, start, start_values = followed
+        elapsed = now - start
+        joints = trajectory.joints
+        desired, desired_velocity = trajectory.sample(elapsed, start_values)
+        actual = node.q[joints]
+        last, self._last_q = self._last_q, node.q.copy()
+        actual_velocity = (actual - last[joints]) / period \
+            if last is not None and len(last) == len(node.q) and period > 0 \
+            else np.zeros(len(joints))
+        if self._state_pub is not None and self._state_pub.get_subscription_count():
+            self._state_pub.publish(self._state(joints, desired, desired_velocity,
+                                                actual_velocity))
+        if goal is None:
+            return
+        tolerances = goal.tolerances
+        goal.feedback = (desired, desired_velocity, actual, actual_velocity)
+        if elapsed < trajectory.duration:
+            violation = (first_violation(goal.names, tolerances.path_position,
+                                         actual - desired, 'position')
+                         or first_violation(goal.names, tolerances.path_velocity,
+                                            actual_velocity - desired_velocity, 'velocity'))
+            if violation:
+                node.hold()
+                self._end(goal, 'abort', Result.PATH_TOLERANCE_VIOLATED,
+                          f'path tolerance violated: {violation}')
+            return
+        miss = (first_violation(goal.names, tolerances.goal_position,
+                                actual - trajectory.requested[-1], 'position')
+                or first_violation(goal.names, tolerances.goal_velocity, actual_velocity,
+                                   'velocity'))
+        if miss is None:
+            self._end(goal, 'succeed', Result.SUCCESSFUL, 'goal reached')
+        elif elapsed > trajectory.duration + tolerances.goal_time or not node.moving():
+            # at rest outside the tolerance (a point clamped into the limits): nothing changes
+            node.hold()
+            late = elapsed - trajectory.duration
+            self._end(goal, 'abort', Result.GOAL_TOLERANCE_VIOLATED,
+                      f'goal tolerance violated {late:.3g} s after the last point: {miss}')
+
+    def _state(self, joints, desired, desired_velocity, actual_velocity):
+        """Return controller_state in the robot's joint order; output = the position sent."""
+        node = self._node
+        reference = node.q.copy()
+        reference[joints] = desired
+        velocity = np.zeros(len(node.q))
+        velocity[joints] = desired_velocity
+        measured = np.zeros(len(node.q))
+        measured[joints] = actual_velocity
+        state = JointTrajectoryControllerState(joint_names=list(node.robot.joint_names),
+                                               speed_scaling_factor=1.0)
+        state.header.stamp = self._node.get_clock().now().to_msg()
+        for point, positions, velocities in (
+                (state.reference, reference, velocity), (state.feedback, node.q, measured),
+                (state.error, reference - node.q, velocity - measured),
+                (state.output, node.q, measured)):
+            point.positions, point.velocities = positions.tolist(), velocities.tolist()
+        return state
+
+    def destroy(self):
+        """Abort the running goal, stop the helper's thread, destroy the server."""
+        if self.active is not None:
+            self._end(self.active, 'abort', Result.INVALID_GOAL, 'the node is shutting down')
+        stopped = self._helper.stop()
+        if stopped and self._server is not None:
+            self._server.destroy()
+        return stopped
+
+
+__all__ = ['actions_available', 'Goal', 'TrajectoryServer']
