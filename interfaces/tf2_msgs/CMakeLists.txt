@@ -10,10 +10,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   DEPENDENCIES geometry_msgs
 )
 
-include("${CMAKE_CURRENT_SOURCE_DIR}/../wheel_fixes.cmake" OPTIONAL RESULT_VARIABLE wheel_fixes)
-if(wheel_fixes)
-  dh_robot_sim_fix_wheel_include_directories()
-endif()
+include("${CMAKE_CURRENT_SOURCE_DIR}/../wheel_fixes.cmake")
 
 ament_export_dependencies(rosidl_default_runtime)
 ament_package()
