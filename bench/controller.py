@@ -102,6 +102,12 @@ def tf_cost():
     state, tf = StatePublisher(node, 'world'), TfPublisher(node, '')
     state.install(PUMA)
     tf.install(PUMA, 'world')
+    # /tf goes out only to a listener: one of this process's own, as tf2 would be
+    from tf2_msgs.msg import TFMessage
+    node.create_subscription(TFMessage, '/tf', lambda message: None, 10)
+    deadline = time.monotonic() + 10.0
+    while not node.count_subscribers('/tf') and time.monotonic() < deadline:
+        time.sleep(0.05)
     rng = np.random.default_rng(2)
     configurations = [PUMA.random(rng) for _ in range(2000)]
     figures = []

@@ -1,8 +1,8 @@
 """
 /tf and /tf_static for one node, as robot_state_publisher gives them from its URDF.
 
-/tf carries each moving joint's child link at every state; /tf_static (latched) the fixed
-joints, again whenever the robot changes. Every link of the robot is named with
+/tf carries each moving joint's child link at every state, while anyone listens; /tf_static
+(latched) the fixed joints, again whenever the robot changes. Every link of the robot is named with
 ``frame_prefix`` first, as robot_state_publisher names them; the root, ``frame_id``, is
 not the robot's own, and is the frame that robots side by side share.
 """
@@ -62,6 +62,8 @@ class TfPublisher:
 
     def publish(self, q, stamp):
         """Publish every moving joint's transform at q (rad / m), stamped ``stamp``."""
+        if not self._dynamic.get_subscription_count():
+            return  # no tf2 listener: the next state after one joins carries the tree
         xyz, quaternion = self._moving.poses(q)
         for transform, translation, rotation in zip(self._message.transforms, xyz.tolist(),
                                                     quaternion.tolist()):
