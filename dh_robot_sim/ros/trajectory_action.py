@@ -15,6 +15,7 @@ goals accepted and at once aborted with INVALID_JOINTS or INVALID_GOAL and the r
 """
 
 import threading
+import time
 
 import numpy as np
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -43,6 +44,7 @@ RESULT_TIMEOUT = 30  # s that a goal's result is kept for a client to ask for it
 # A burst of goal or cancel requests from several clients waits here, not dropped at 10.
 REQUESTS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 EMPTY = 'a JointTrajectory with no points'
+MAX_UNPACK_REST = 0.05  # s the trajectory thread rests at most after an unpacking
 
 
 def actions_available():
@@ -91,6 +93,8 @@ class TrajectoryServer:
         self._lock = threading.Lock()  # guards _goals, read by the helper
         self._goals = {}  # goal id bytes -> Goal, until reported
         self._pending = None  # the newest topic trajectory, unpacked, for the node's thread
+        self._unpack_cost = 0.0  # s the last unpacking took, and when it ended (monotonic)
+        self._unpacked_at = 0.0
         self._helper = HelperThread(node, 'trajectories')
         for topic in topics:
             # The node's own name for it: the helper takes no remapping of its own.
@@ -125,14 +129,22 @@ class TrajectoryServer:
         Unpack a JointTrajectory (helper thread) and hand it to the node's thread.
 
         Each replaces the one before, so of a backlog only the newest is unpacked, and of
-        those unpacked while the node's thread was busy only the newest is followed.
+        those unpacked while the node's thread was busy only the newest is followed. After
+        an unpacking this thread rests as long as it took, so that a stream of large ones
+        leaves the interpreter to the command path half the time.
         """
+        rest = self._unpack_cost - (time.monotonic() - self._unpacked_at)
+        if rest > 0.0:
+            time.sleep(min(rest, MAX_UNPACK_REST))
         for _ in range(DEFAULT_DEPTH):
             newer = take_queued(subscription)
             if newer is None:
                 break
             serialized = newer
+        begun = time.monotonic()
         unpacked = self.unpack(serialized)
+        self._unpacked_at = time.monotonic()
+        self._unpack_cost = self._unpacked_at - begun
         if unpacked is None:
             return
         with self._lock:
