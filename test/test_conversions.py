@@ -3,12 +3,12 @@
 from builtin_interfaces.msg import Duration, Time
 from dh_robot_sim import load_preset
 from dh_robot_sim.kinematics import xyz_rpy_to_transform
-from dh_robot_sim.markers import RobotScene
-from dh_robot_sim.ros.conversions import (delete_all_marker, marker_from_spec, markers_in_view,
-                                          matrix_to_pose, pose_to_matrix, spec_from_marker,
-                                          stamp_seconds, trajectory_arrays,
-                                          trajectory_point_count, transform_message,
-                                          update_marker)
+from dh_robot_sim.markers import MarkerSpec, RobotScene
+from dh_robot_sim.ros.conversions import (array_rows, delete_all_marker, marker_from_spec,
+                                          markers_in_view, matrix_to_pose, pose_to_matrix,
+                                          ROWS_PER_CONVERSION, spec_from_marker, stamp_seconds,
+                                          trajectory_arrays, trajectory_point_count,
+                                          transform_message, update_marker)
 from geometry_msgs.msg import Pose
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -74,6 +74,18 @@ def test_every_marker_of_the_scene_round_trips_through_a_marker_message():
             np.testing.assert_allclose(again.colors, spec.colors, atol=1e-7)
     assert kinds >= {'CYLINDER', 'CUBE', 'SPHERE', 'SPHERE_LIST', 'LINE_LIST',
                      'TRIANGLE_LIST', 'TEXT_VIEW_FACING'}
+
+
+def test_a_cloud_longer_than_one_conversion_keeps_every_point_and_colour_in_order():
+    count = 2 * ROWS_PER_CONVERSION + 7  # three slices, the last one short
+    points = np.random.default_rng(3).normal(size=(count, 3))
+    colors = np.random.default_rng(4).uniform(size=(count, 4))
+    assert list(array_rows(points)) == points.tolist()
+    spec = MarkerSpec('workspace', 0, 'POINTS', np.eye(4), (0.01,) * 3, (1.0,) * 4, points,
+                      colors=colors)
+    again = spec_from_marker(marker_from_spec(spec, 'world'))
+    np.testing.assert_array_equal(again.points, points)
+    np.testing.assert_allclose(again.colors, colors, atol=1e-7)  # ColorRGBA is float32
 
 
 def test_update_marker_copies_the_pose_and_the_points_only_when_asked():

@@ -17,6 +17,9 @@ MARKER_TYPES = {name: getattr(Marker, name) for name in MARKER_KINDS}
 MARKER_KIND_NAMES = {number: name for name, number in MARKER_TYPES.items()}
 MATRIX_LAYOUT = (MultiArrayDimension(label='rows', size=4, stride=16),
                  MultiArrayDimension(label='cols', size=4, stride=4))
+# numpy's tolist holds the GIL throughout: 200,000 rows took 57 ms, the whole of every other
+# thread's, the command path's too. Rows are converted this many at a time.
+ROWS_PER_CONVERSION = 4096
 
 
 # ---------------------------------------------------------------------- poses
@@ -57,6 +60,13 @@ def stamp_seconds(stamp):
 
 
 # ---------------------------------------------------------------------- markers
+def array_rows(array):
+    """Yield the rows of a 2-D array as lists of floats, ROWS_PER_CONVERSION at a time."""
+    array = np.asarray(array, dtype=float)
+    for start in range(0, len(array), ROWS_PER_CONVERSION):
+        yield from array[start:start + ROWS_PER_CONVERSION].tolist()
+
+
 def delete_all_marker(frame_id):
     """Return a DELETEALL Marker in ``frame_id``."""
     marker = Marker(action=Marker.DELETEALL)
@@ -77,7 +87,7 @@ def marker_from_spec(spec, frame_id):
                              a=spec.color[3])
     if spec.colors is not None:
         marker.colors = [ColorRGBA(r=r, g=g, b=b, a=a)
-                         for r, g, b, a in np.asarray(spec.colors, dtype=float).tolist()]
+                         for r, g, b, a in array_rows(spec.colors)]
     update_marker(marker, spec, spec.points is not None)
     return marker
 
@@ -86,7 +96,7 @@ def update_marker(marker, spec, with_points):
     """Copy the pose and text of ``spec``, and its points ``with_points``, into ``marker``."""
     fill_pose(marker.pose, spec.pose)
     if with_points:
-        marker.points = [Point(x=x, y=y, z=z) for x, y, z in spec.points.tolist()]
+        marker.points = [Point(x=x, y=y, z=z) for x, y, z in array_rows(spec.points)]
     if spec.text is not None:
         marker.text = spec.text
 
