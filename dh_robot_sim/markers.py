@@ -14,6 +14,8 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from .bodies import (BodyModel, CARRIAGE_PER_JOINT_RADIUS, JOINT_LENGTH_PER_SIZE,
+                     JOINT_RADIUS_PER_SIZE, robot_size)
 from .kinematics import rot_z
 
 GREEN = (0.1, 0.65, 0.2, 1.0)
@@ -23,6 +25,7 @@ REVOLUTE_BLUE = (0.2, 0.4, 0.85, 1.0)
 PRISMATIC_ORANGE = (1.0, 0.55, 0.1, 1.0)
 RAIL_GREY = (0.35, 0.35, 0.35, 0.8)
 LINK_GREY = (0.6, 0.6, 0.62, 1.0)
+COLLIDING_RED = (1.0, 0.1, 0.1, 1.0)
 GRIPPER_GREY = (0.25, 0.25, 0.28, 1.0)
 ROOM_GREY = (0.55, 0.55, 0.55, 0.5)
 TEXT_WHITE = (1.0, 1.0, 1.0, 1.0)
@@ -160,15 +163,16 @@ class RobotScene:
     given robot and options; only poses, points and text change with q.
     """
 
-    def __init__(self, robot, show_frames=False, show_readout=True):
+    def __init__(self, robot, show_frames=False, show_readout=True, link_radius=None):
         self.robot = robot
         self.show_frames = show_frames
         self.show_readout = show_readout
-        size = max(robot.reach, 0.2)
+        self.bodies = BodyModel(robot, link_radius)
+        size = robot_size(robot)
         self.size = size
-        self.joint_radius = 0.04 * size
-        self.joint_length = 0.12 * size
-        self.link_width = 0.025 * size
+        self.joint_radius = JOINT_RADIUS_PER_SIZE * size
+        self.joint_length = JOINT_LENGTH_PER_SIZE * size
+        self.link_width = 2.0 * self.bodies.radius
         self.cone_height = 0.15 * size
         self.cone = cone_triangles(0.12 * size, self.cone_height)
         self.gripper = 0.08 * size
@@ -220,8 +224,13 @@ class RobotScene:
             axes.append(axis)
         return axes
 
-    def markers(self, q):
-        """Return the list of MarkerSpec of the robot at configuration ``q`` (rad / m)."""
+    def markers(self, q, colliding=frozenset()):
+        """
+        Return the list of MarkerSpec of the robot at configuration ``q`` (rad / m).
+
+        The links are the bodies of ``self.bodies``; those whose index is in ``colliding``
+        are drawn red.
+        """
         robot = self.robot
         frames = robot.frames(q)
         tool = frames[-1] @ robot.tool
@@ -233,7 +242,7 @@ class RobotScene:
                                         (2 * self.joint_radius, 2 * self.joint_radius,
                                          self.joint_length), REVOLUTE_BLUE))
             else:
-                cube = 1.6 * self.joint_radius
+                cube = CARRIAGE_PER_JOINT_RADIUS * self.joint_radius
                 specs.append(MarkerSpec('joints', i, 'CUBE', axis, (cube, cube, cube),
                                         PRISMATIC_ORANGE))
                 offset = robot.joint_offset[i]
@@ -242,13 +251,12 @@ class RobotScene:
                                  [0.0, 0.0, robot.upper[i] + offset]])
                 specs.append(MarkerSpec('joints', robot.dof + i, 'LINE_LIST', rail_frame,
                                         (0.3 * self.link_width,) * 3, RAIL_GREY, rail))
-        origins = frames[:, :3, 3]
-        link_points = np.repeat(origins, 2, axis=0)[1:-1]
-        if not np.array_equal(tool, frames[-1]):
-            link_points = np.vstack([link_points, origins[-1], tool[:3, 3]])
+        link_points = self.bodies.segments(frames).reshape(-1, 3)
+        link_colours = [COLLIDING_RED if k in colliding else LINK_GREY
+                        for k in range(len(self.bodies)) for _ in range(2)]
         specs.append(MarkerSpec('links', 0, 'LINE_LIST', IDENTITY,
                                 (self.link_width,) * 3, LINK_GREY, link_points,
-                                moving_points=True))
+                                moving_points=True, colors=link_colours))
         specs.append(MarkerSpec('base', 0, 'TRIANGLE_LIST', robot.base, (1.0, 1.0, 1.0),
                                 GREEN, self.cone, static=True))
         g = self.gripper

@@ -18,7 +18,9 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from .bodies import capsule_shapes, joint_shapes, link_capsules
 from .kinematics import matrix_to_quaternion, matrix_to_rpy, rot_x, rot_z, translation
+from .markers import LINK_GREY, PRISMATIC_ORANGE, REVOLUTE_BLUE
 from .robot import STANDARD
 
 
@@ -29,13 +31,30 @@ def _origin(transform):
     return f'<origin xyz="{xyz}" rpy="{rpy}"/>'
 
 
-def _link(name, radius=None):
-    """Return a URDF <link>; with ``radius`` (m) a small sphere marks its origin."""
-    if radius is None:
+MATERIALS = (('link_grey', LINK_GREY), ('revolute_blue', REVOLUTE_BLUE),
+             ('prismatic_orange', PRISMATIC_ORANGE))
+
+
+def _geometry(shape):
+    """Return the URDF <geometry> of a Shape."""
+    if shape.kind == 'cylinder':
+        radius, length = shape.size
+        return f'<geometry><cylinder radius="{radius!r}" length="{length!r}"/></geometry>'
+    if shape.kind == 'sphere':
+        return f'<geometry><sphere radius="{shape.size[0]!r}"/></geometry>'
+    return '<geometry><box size="{}"/></geometry>'.format(' '.join(map(repr, shape.size)))
+
+
+def _link(name, visuals=(), collisions=()):
+    """Return a URDF <link> with (Shape, material name) ``visuals`` and Shape ``collisions``."""
+    if not visuals and not collisions:
         return f'  <link name={quoteattr(name)}/>'
-    return (f'  <link name={quoteattr(name)}>\n'
-            f'    <visual><geometry><sphere radius="{radius!r}"/></geometry></visual>\n'
-            '  </link>')
+    lines = [f'  <link name={quoteattr(name)}>']
+    lines += [f'    <visual>{_origin(shape.origin)}{_geometry(shape)}'
+              f'<material name="{material}"/></visual>' for shape, material in visuals]
+    lines += [f'    <collision>{_origin(shape.origin)}{_geometry(shape)}</collision>'
+              for shape in collisions]
+    return '\n'.join(lines + ['  </link>'])
 
 
 def _joint_element(joint, limits=None):
@@ -132,22 +151,46 @@ def urdf_velocities(limits, dof):
     return np.where(np.isfinite(limits) & (limits > 0.0), limits, URDF_VELOCITY)
 
 
-def robot_to_urdf(robot, name='dh_robot', root_link='world', velocity_limits=None):
+def link_shapes(robot, link_radius=None):
+    """
+    Return {URDF link: ([(Shape, material)] visuals, [Shape] collisions)} of ``robot``.
+
+    The collisions are the link capsules of bodies.BodyModel (``link_radius`` in m, the
+    markers' radius when None); the visuals are those and each joint's cylinder or cube.
+    """
+    shapes = {}
+    for capsule in link_capsules(robot, link_radius):
+        visuals, collisions = shapes.setdefault(capsule.name, ([], []))
+        parts = capsule_shapes(capsule)
+        visuals += [(shape, 'link_grey') for shape in parts]
+        collisions += parts
+    for shape in joint_shapes(robot):
+        material = 'revolute_blue' if shape.kind == 'cylinder' else 'prismatic_orange'
+        shapes.setdefault(shape.link, ([], []))[0].append((shape, material))
+    return shapes
+
+
+def robot_to_urdf(robot, name='dh_robot', root_link='world', velocity_limits=None,
+                  link_radius=None):
     """
     Return the URDF (XML text) of ``robot``, rooted at ``root_link``.
 
     The joints are urdf_joints(robot, root_link), so the URDF pose of ``tool`` at joint
     positions q equals robot.fk(q). Each moving joint's <limit> holds the table's limits,
     ``velocity_limits`` (rad/s or m/s, per joint; URDF_VELOCITY where none) and URDF_EFFORT.
+    The links hold link_shapes(robot, link_radius): capsules as <collision> and <visual>,
+    the joints' drawings as <visual>.
     """
-    radius = max(robot.reach, 0.1) * 0.02
     velocities = urdf_velocities(velocity_limits, robot.dof)
-    marked = {f'link{i}' for i in range(robot.dof + 1)}
-    parts = [f'<?xml version="1.0"?>\n<robot name={quoteattr(name)}>', _link(root_link)]
+    shapes = link_shapes(robot, link_radius)
+    materials = [f'  <material name="{material}"><color rgba="{" ".join(map(repr, rgba))}"/>'
+                 '</material>' for material, rgba in MATERIALS]
+    parts = [f'<?xml version="1.0"?>\n<robot name={quoteattr(name)}>', *materials,
+             _link(root_link)]
     for joint in urdf_joints(robot, root_link):
         limits = None if joint.row is None else (
             robot.lower[joint.row], robot.upper[joint.row], velocities[joint.row], URDF_EFFORT)
-        parts += [_link(joint.child, radius if joint.child in marked else None),
+        parts += [_link(joint.child, *shapes.get(joint.child, ((), ()))),
                   _joint_element(joint, limits)]
     return '\n'.join(parts + ['</robot>\n'])
 
@@ -201,6 +244,6 @@ class MovingJoints:
         return xyz, quaternion
 
 
-__all__ = ['frame_problem', 'joint_transforms', 'link_names', 'robot_to_urdf',
+__all__ = ['frame_problem', 'joint_transforms', 'link_names', 'link_shapes', 'robot_to_urdf',
            'MovingJoints', 'root_link_problem', 'URDF_EFFORT', 'URDF_VELOCITY', 'urdf_joints',
            'UrdfJoint', 'urdf_velocities']

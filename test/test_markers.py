@@ -2,7 +2,8 @@
 
 from dh_robot_sim import load_preset, PRESETS, Robot
 from dh_robot_sim.kinematics import xyz_rpy_to_transform
-from dh_robot_sim.markers import (cone_triangles, MARKER_KINDS, MarkerSpec, readout_text,
+from dh_robot_sim.markers import (COLLIDING_RED, cone_triangles, LINK_GREY, MARKER_KINDS,
+                                  MarkerSpec, readout_text,
                                   robot_view, RobotScene, room_of, world_points)
 import numpy as np
 import pytest
@@ -60,15 +61,32 @@ def test_prismatic_joint_is_a_prism_on_its_rail():
     np.testing.assert_allclose(direction, frames[2][:3, 2], atol=1e-12)
 
 
-def test_links_join_consecutive_frame_origins():
-    robot = load_preset('example1')
-    q = robot.home
-    links = by_key(RobotScene(robot).markers(q))[('links', 0)]
-    origins = robot.frames(q)[:, :3, 3]
-    assert links.kind == 'LINE_LIST' and len(links.points) % 2 == 0
-    for k in range(robot.dof):
-        np.testing.assert_allclose(links.points[2 * k], origins[k])
-        np.testing.assert_allclose(links.points[2 * k + 1], origins[k + 1])
+def test_links_are_the_bodies_and_join_consecutive_frame_origins():
+    robot = load_preset('puma560')
+    q = robot.random(np.random.default_rng(5))
+    scene = RobotScene(robot)
+    links = by_key(scene.markers(q))[('links', 0)]
+    frames = robot.frames(q)
+    np.testing.assert_array_equal(links.points, scene.bodies.segments(frames).reshape(-1, 3))
+    assert links.scale == (2 * scene.bodies.radius,) * 3
+    origins = frames[:, :3, 3]  # the Puma is all revolute: its links run origin to origin
+    joined = [(start, end) for start, end in zip(origins[:-1], origins[1:])
+              if np.linalg.norm(end - start) > 0.0]
+    assert len(links.points) == 2 * len(joined)
+    for k, (start, end) in enumerate(joined):
+        np.testing.assert_allclose(links.points[2 * k], start, atol=1e-12)
+        np.testing.assert_allclose(links.points[2 * k + 1], end, atol=1e-12)
+
+
+def test_colliding_bodies_are_drawn_red_and_the_rest_grey():
+    robot = load_preset('ur5')
+    scene = RobotScene(robot)
+    links = by_key(scene.markers(robot.home, colliding=frozenset({1, 3})))[('links', 0)]
+    colours = [tuple(c) for c in links.colors]
+    assert len(colours) == len(links.points)
+    for k in range(len(scene.bodies)):
+        expected = COLLIDING_RED if k in (1, 3) else LINK_GREY
+        assert colours[2 * k] == colours[2 * k + 1] == expected
 
 
 def test_base_cone_is_green_closed_and_wound_outward():
@@ -354,15 +372,18 @@ def test_the_gripper_fingers_are_mirror_images_across_the_tool_xz_plane():
 
 def test_a_link_to_the_tool_is_drawn_only_when_there_is_a_tool():
     plain = load_preset('puma560')
-    q = plain.random(np.random.default_rng(14))  # at home its last two frames coincide
+    q = plain.random(np.random.default_rng(14))
     links = by_key(RobotScene(plain).markers(q))[('links', 0)]
-    assert len(links.points) == 2 * plain.dof
+    frames = plain.frames(q)
+    # the Puma's last link ends at the wrist centre, origin 4 = 5 = 6: no tool offset
+    np.testing.assert_allclose(links.points[-1], frames[-1][:3, 3], atol=1e-12)
     one = Robot(['revolute'], [0.0], [0.0], [0.5], [0.0], [-1.0], [1.0],
                 tool=xyz_rpy_to_transform([0.0, 0.0, 0.2], [0.0, 0.0, 0.0]))
     links = by_key(RobotScene(one).markers([0.3]))[('links', 0)]
     frames = one.frames([0.3])
     np.testing.assert_allclose(links.points, [frames[0][:3, 3], frames[1][:3, 3],
-                                              frames[1][:3, 3], one.fk([0.3])[:3, 3]])
+                                              frames[1][:3, 3], one.fk([0.3])[:3, 3]],
+                               atol=1e-12)
 
 
 def test_world_points_put_a_markers_points_in_the_world():

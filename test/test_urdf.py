@@ -4,6 +4,7 @@ import io
 import xml.etree.ElementTree as ET
 
 from dh_robot_sim import load_preset, PRESETS, Robot
+from dh_robot_sim.bodies import link_capsules
 from dh_robot_sim.kinematics import quaternion_to_matrix
 from dh_robot_sim.urdf import (joint_transforms, link_names, MovingJoints, robot_to_urdf,
                                root_link_problem, URDF_EFFORT, urdf_joints, URDF_VELOCITY)
@@ -48,16 +49,21 @@ def test_urdf_of_any_robot_with_offsets_gives_fk(robot, seed):
         np.testing.assert_allclose(urdf.get_transform('tool', 'world'), robot.fk(q), atol=2e-8)
 
 
-def test_every_origin_has_three_numbers_and_links_have_spheres_of_the_reach():
+def test_every_origin_has_three_numbers_and_the_links_carry_the_capsules_of_their_bodies():
     robot = load_preset('gen3')
     root = ET.fromstring(robot_to_urdf(robot, root_link='map'))
-    origins = root.findall('.//origin')
-    assert len(origins) == 2 + 2 * robot.dof  # base, tool, and two per standard row
-    for origin in origins:
+    joint_origins = [j.find('origin') for j in root.findall('joint')]
+    assert len(joint_origins) == 2 + 2 * robot.dof  # base, tool, and two per standard row
+    for origin in root.findall('.//origin'):
         assert len(origin.get('xyz').split()) == 3 and len(origin.get('rpy').split()) == 3
-    radii = [float(s.get('radius')) for s in root.findall('.//sphere')]
-    assert len(radii) == robot.dof + 1
-    assert radii == pytest.approx([0.02 * robot.reach] * len(radii))
+    capsules = link_capsules(robot)
+    # a capsule is a cylinder and a sphere at each end, in <collision> and in <visual>
+    for element in ('collision', 'visual'):
+        spheres = [float(s.get('radius')) for s in root.findall(f'.//{element}//sphere')]
+        assert spheres == pytest.approx([0.0125 * robot.reach] * 2 * len(capsules))
+    assert len(root.findall('.//collision')) == 3 * len(capsules)
+    joints = root.findall('.//visual/geometry/cylinder') + root.findall('.//visual//box')
+    assert len(joints) == len(capsules) + robot.dof  # the capsules' and each joint's
     assert root.find('link').get('name') == 'map'
 
 
@@ -95,10 +101,12 @@ def test_the_urdf_holds_elements_only_and_names_each_twist_joint_from_one():
     assert fixed == ['base_joint'] + [f'link{i}_fixed' for i in range(1, 7)] + ['tool_joint']
 
 
-def test_a_small_robot_gets_spheres_of_a_floor_size():
+def test_a_small_robot_gets_capsules_of_a_floor_size_and_a_radius_can_be_chosen():
     tiny = Robot(['revolute'], [0.0], [0.0], [0.03], [0.0], [-1.0], [1.0])
     radii = {float(s.get('radius')) for s in ET.fromstring(robot_to_urdf(tiny)).iter('sphere')}
-    assert radii == {0.1 * 0.02}
+    assert radii == {0.2 * 0.0125}
+    chosen = ET.fromstring(robot_to_urdf(tiny, link_radius=0.01))
+    assert {float(s.get('radius')) for s in chosen.iter('sphere')} == {0.01}
 
 
 def test_a_bad_root_link_is_quoted_in_the_refusal():
@@ -110,11 +118,14 @@ def test_the_robot_is_named_dh_robot_unless_named():
     assert ET.fromstring(robot_to_urdf(load_preset('scara'))).get('name') == 'dh_robot'
 
 
-def test_every_link_of_a_modified_table_has_its_sphere():
+def test_each_link_of_a_modified_table_holds_the_bodies_rigid_in_its_frame():
     robot = load_preset('puma560_modified')
-    radii = [float(s.get('radius')) for s in
-             ET.fromstring(robot_to_urdf(robot)).iter('sphere')]
-    assert radii == pytest.approx([0.02 * robot.reach] * (robot.dof + 1))
+    root = ET.fromstring(robot_to_urdf(robot))
+    held = {link.get('name'): len(link.findall('collision')) for link in root.findall('link')}
+    expected = {}
+    for capsule in link_capsules(robot):
+        expected[capsule.name] = expected.get(capsule.name, 0) + 3
+    assert {name: count for name, count in held.items() if count} == expected
 
 
 @settings(max_examples=40, deadline=None)

@@ -85,18 +85,22 @@ def marker_from_spec(spec, frame_id):
     marker.scale.x, marker.scale.y, marker.scale.z = spec.scale
     marker.color = ColorRGBA(r=spec.color[0], g=spec.color[1], b=spec.color[2],
                              a=spec.color[3])
-    if spec.colors is not None:
-        marker.colors = [ColorRGBA(r=r, g=g, b=b, a=a)
-                         for r, g, b, a in array_rows(spec.colors)]
     update_marker(marker, spec, spec.points is not None)
     return marker
 
 
 def update_marker(marker, spec, with_points):
-    """Copy the pose and text of ``spec``, and its points ``with_points``, into ``marker``."""
+    """
+    Copy the pose and text of ``spec`` into ``marker``; ``with_points``, its points too.
+
+    The per-point colours go with the points.
+    """
     fill_pose(marker.pose, spec.pose)
     if with_points:
         marker.points = [Point(x=x, y=y, z=z) for x, y, z in array_rows(spec.points)]
+        if spec.colors is not None:
+            marker.colors = [ColorRGBA(r=r, g=g, b=b, a=a)
+                             for r, g, b, a in array_rows(spec.colors)]
     if spec.text is not None:
         marker.text = spec.text
 
