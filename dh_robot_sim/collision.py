@@ -1,0 +1,325 @@
+"""
+Collision checks of the link capsules: with each other, the floor and obstacles.
+
+Every figure is a signed distance in m: the gap between two bodies, negative when they
+overlap (then minus the depth). A capsule's distance is its segment's less its radius, so
+each check is one of a segment's with another segment, a point (a sphere's centre), a box
+or a cylinder, all in closed form but the cylinder's, whose distance along the segment is
+minimised by golden-section search (it is convex). Vectorised over any leading axes, so
+one call checks a configuration or a batch of them. Never imports rclpy.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+BOX, SPHERE, CYLINDER = 'box', 'sphere', 'cylinder'
+OBSTACLE_SHAPES = (BOX, SPHERE, CYLINDER)
+SMALLEST_OBSTACLE = 1e-4  # m: a thinner scale is refused
+LARGEST_OBSTACLE = 1e3  # m: a larger scale is refused
+MAX_OBSTACLES = 256  # every check costs in proportion; more are refused
+GOLDEN_STEPS = 56  # of golden-section search: the bracket shrinks to 2e-12 of the segment
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+def _dot(u, v):
+    return np.einsum('...i,...i->...', u, v)
+
+
+def _ratio(numerator, denominator):
+    """Return numerator / denominator, 0 where the denominator is 0."""
+    safe = np.where(denominator > 0.0, denominator, 1.0)
+    return np.where(denominator > 0.0, numerator / safe, 0.0)
+
+
+def point_segment_distance(point, start, end):
+    """Return the distance (m) from ``point`` to the segment start-end; arrays (..., 3)."""
+    direction = end - start
+    t = np.clip(_ratio(_dot(point - start, direction), _dot(direction, direction)), 0.0, 1.0)
+    return np.linalg.norm(start + t[..., None] * direction - point, axis=-1)
+
+
+def segment_segment_distance(p1, q1, p2, q2):
+    """
+    Return the distance (m) between segments p1-q1 and p2-q2; arrays (..., 3).
+
+    The closest points by Ericson's clamping (Real-Time Collision Detection, 5.1.9),
+    degenerate (zero-length and parallel) segments included.
+    """
+    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
+    a, e, f = _dot(d1, d1), _dot(d2, d2), _dot(d2, r)
+    c, b = _dot(d1, r), _dot(d1, d2)
+    denominator = a * e - b * b
+    s = np.clip(_ratio(b * f - c * e, denominator), 0.0, 1.0)
+    t = _ratio(b * s + f, e)
+    below, above = (t < 0.0) | (e == 0.0), t > 1.0
+    s = np.where(below, np.clip(_ratio(-c, a), 0.0, 1.0),
+                 np.where(above, np.clip(_ratio(b - c, a), 0.0, 1.0), s))
+    t = np.clip(t, 0.0, 1.0)
+    return np.linalg.norm(p1 + s[..., None] * d1 - p2 - t[..., None] * d2, axis=-1)
+
+
+def segment_box_distance(start, end, half):
+    """
+    Return the signed distance (m) of the segment start-end from a box; arrays (..., 3).
+
+    The box is centred at the origin of the points' frame, ``half`` its half extents. Apart,
+    the exact distance: the squared distance along the segment is piecewise quadratic and
+    convex, so its least value is at a breakpoint or at one piece's stationary point. When
+    the segment enters the box, minus the depth of its deepest point.
+    """
+    direction = end - start
+    with np.errstate(divide='ignore', invalid='ignore'):
+        crossings = np.concatenate([(half - start) / direction, (-half - start) / direction],
+                                   axis=-1)
+    crossings = np.where(np.isfinite(crossings), np.clip(crossings, 0.0, 1.0), 0.0)
+    ends = np.broadcast_to(np.array([0.0, 1.0]), crossings.shape[:-1] + (2,))
+    breaks = np.sort(np.concatenate([ends, crossings], axis=-1), axis=-1)  # (..., 8)
+    middles = 0.5 * (breaks[..., 1:] + breaks[..., :-1])  # (..., 7)
+    at_middle = start[..., None, :] + middles[..., None] * direction[..., None, :]
+    active = np.abs(at_middle) > half[..., None, :]
+    signs = np.sign(at_middle)
+    slope = np.where(active, direction[..., None, :], 0.0)
+    stationary = _ratio(-np.sum(slope * (start[..., None, :] - signs * half[..., None, :]),
+                                axis=-1),
+                        np.sum(slope * slope, axis=-1))
+    stationary = np.clip(np.where(np.sum(slope * slope, axis=-1) > 0.0, stationary, middles),
+                         breaks[..., :-1], breaks[..., 1:])
+    candidates = np.concatenate([breaks, stationary], axis=-1)
+    points = start[..., None, :] + candidates[..., None] * direction[..., None, :]
+    outside = np.maximum(np.abs(points) - half[..., None, :], 0.0)
+    apart = np.sqrt(np.min(np.sum(outside * outside, axis=-1), axis=-1))
+    return np.where(apart > 0.0, apart, -_deepest(start, direction, half))
+
+
+def _deepest(start, direction, half):
+    """Return the depth (m) inside the box of the segment's deepest point, 0 if none inside."""
+    # inside, the depth is -max_k(|p_k| - h_k): six affine functions of t; its least value
+    # is at an end or where two of them cross
+    offsets = np.concatenate([start - half, -start - half], axis=-1)  # (..., 6)
+    slopes = np.concatenate([direction, -direction], axis=-1)
+    j, k = np.triu_indices(6, 1)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        crossings = (offsets[..., k] - offsets[..., j]) / (slopes[..., j] - slopes[..., k])
+    crossings = np.where(np.isfinite(crossings), np.clip(crossings, 0.0, 1.0), 0.0)
+    ends = np.broadcast_to(np.array([0.0, 1.0]), crossings.shape[:-1] + (2,))
+    candidates = np.concatenate([ends, crossings], axis=-1)  # (..., 17)
+    levels = np.max(offsets[..., None, :] + candidates[..., None] * slopes[..., None, :],
+                    axis=-1)
+    return np.maximum(-np.min(levels, axis=-1), 0.0)
+
+
+def _cylinder_sdf(points, radius, half_height):
+    """Return the signed distance (m) of points (..., 3) from a z-axis cylinder at the origin."""
+    radial = np.hypot(points[..., 0], points[..., 1]) - radius
+    axial = np.abs(points[..., 2]) - half_height
+    outside = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
+    return outside + np.minimum(np.maximum(radial, axial), 0.0)
+
+
+def segment_cylinder_distance(start, end, radius, half_height):
+    """
+    Return the signed distance (m) of the segment start-end from a cylinder; arrays (..., 3).
+
+    The cylinder's axis is the z axis of the points' frame, centred at its origin. The
+    signed distance of a convex body is convex along the segment; its least value is
+    found by golden-section search over GOLDEN_STEPS steps.
+    """
+    direction = end - start
+    shape = np.broadcast_shapes(start.shape[:-1], np.shape(radius))
+    low, high = np.zeros(shape), np.ones(shape)
+    inner = high - _GOLDEN * (high - low)
+    outer = low + _GOLDEN * (high - low)
+
+    def at(t):
+        return _cylinder_sdf(start + t[..., None] * direction, radius, half_height)
+
+    f_inner, f_outer = at(inner), at(outer)
+    for _ in range(GOLDEN_STEPS):
+        left = f_inner < f_outer  # the least value is in [low, outer]
+        high = np.where(left, outer, high)
+        low = np.where(left, low, inner)
+        inner, outer, f_keep = (np.where(left, high - _GOLDEN * (high - low), outer),
+                                np.where(left, inner, low + _GOLDEN * (high - low)),
+                                np.where(left, f_inner, f_outer))
+        f_new = at(np.where(left, inner, outer))
+        f_inner, f_outer = np.where(left, f_new, f_keep), np.where(left, f_keep, f_new)
+    ends = np.minimum(at(np.zeros(shape)), at(np.ones(shape)))
+    return np.minimum(np.minimum(f_inner, f_outer), ends)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Obstacle:
+    """
+    A solid in the cell: ``shape`` (box, sphere or cylinder) at ``pose`` (4x4 world <- body).
+
+    ``size``: a box's full extents (x, y, z); a sphere's diameter three times; a cylinder's
+    diameter twice and its height, as an RViz marker's scale (m). ``label``: ns/id.
+    """
+
+    label: str
+    shape: str
+    pose: np.ndarray
+    size: tuple
+
+
+def obstacle_problem(label, shape, pose, size):
+    """Return why these cannot make an Obstacle, or None."""
+    if shape not in OBSTACLE_SHAPES:
+        return f'obstacle {label}: a {shape} is not a solid (CUBE, SPHERE or CYLINDER)'
+    size = np.asarray(size, dtype=float)
+    if not np.all(np.isfinite(size)):
+        return f'obstacle {label}: its scale {size.tolist()} is not finite'
+    if np.any(size < SMALLEST_OBSTACLE) or np.any(size > LARGEST_OBSTACLE):
+        return (f'obstacle {label}: its scale {size.tolist()} is outside '
+                f'{SMALLEST_OBSTACLE:g} to {LARGEST_OBSTACLE:g} m')
+    if shape == SPHERE and not size[0] == size[1] == size[2]:
+        return f'obstacle {label}: a sphere of scale {size.tolist()} is an ellipsoid'
+    if shape == CYLINDER and not size[0] == size[1]:
+        return f'obstacle {label}: a cylinder of scale {size.tolist()} is elliptic'
+    pose = np.asarray(pose, dtype=float)
+    if not np.all(np.isfinite(pose)) or np.any(np.abs(pose[:3, 3]) > LARGEST_OBSTACLE):
+        return f'obstacle {label}: its pose is not finite or is beyond {LARGEST_OBSTACLE:g} m'
+    return None
+
+
+class Contact(NamedTuple):
+    """One checked pair: the two bodies' names, its signed distance (m), the robot's bodies."""
+
+    first: str
+    second: str
+    distance: float
+    bodies: tuple
+
+
+class Clearance(NamedTuple):
+    """
+    What one configuration's check found.
+
+    ``distance``: the smallest signed distance of every checked pair (m; inf when nothing
+    is checked); ``closest``: that pair (Contact) or None; ``collisions``: the overlapping
+    pairs, deepest first; ``colliding``: indices of the robot's bodies in them.
+    """
+
+    distance: float
+    closest: object
+    collisions: tuple
+    colliding: frozenset
+
+    def depths(self):
+        """Return {(first, second): depth (m)} of the overlapping pairs."""
+        return {(c.first, c.second): -c.distance for c in self.collisions}
+
+
+class CollisionChecker:
+    """
+    The bodies of ``model`` (a BodyModel) against each other, the floor and obstacles.
+
+    ``floor``: the plane z = 0 of the world frame is solid below, for the bodies not rigid
+    in frame 0. ``obstacles``: a sequence of Obstacle.
+    """
+
+    def __init__(self, model, floor=False, obstacles=()):
+        self.model = model
+        self.floor = bool(floor)
+        self.obstacles = tuple(obstacles)
+        self._radius = model.radius
+        self._boxes = [o for o in self.obstacles if o.shape == BOX]
+        self._spheres = [o for o in self.obstacles if o.shape == SPHERE]
+        self._cylinders = [o for o in self.obstacles if o.shape == CYLINDER]
+        self._box_inverse = np.array([np.linalg.inv(o.pose)
+                                      for o in self._boxes]).reshape(-1, 4, 4)
+        self._box_half = np.array([o.size for o in self._boxes]).reshape(-1, 3) / 2.0
+        self._sphere_centre = np.array([o.pose[:3, 3] for o in self._spheres]).reshape(-1, 3)
+        self._sphere_radius = np.array([o.size[0] / 2.0 for o in self._spheres])
+        self._cylinder_inverse = np.array([np.linalg.inv(o.pose)
+                                           for o in self._cylinders]).reshape(-1, 4, 4)
+        self._cylinder_radius = np.array([o.size[0] / 2.0 for o in self._cylinders])
+        self._cylinder_half = np.array([o.size[2] / 2.0 for o in self._cylinders])
+        self.pairs = self._pairs()
+
+    @property
+    def checks_anything(self):
+        """Return whether any pair is checked."""
+        return bool(self.pairs)
+
+    def _pairs(self):
+        """Return (first, second, bodies) of every checked pair, in the order of distances()."""
+        names = self.model.names
+        pairs = [(names[j], names[k], (j, k)) for j, k in self.model.self_pairs]
+        if self.floor:
+            pairs += [(names[j], 'the floor', (j,)) for j in self.model.floor_bodies]
+        for group in (self._spheres, self._boxes, self._cylinders):
+            pairs += [(names[j], f'obstacle {o.label}', (j,))
+                      for j in range(len(names)) for o in group]
+        return pairs
+
+    def distances(self, frames):
+        """
+        Return the signed distance (m) of every checked pair, (..., pairs), in _pairs order.
+
+        ``frames``: robot.frames(q) or a stack of them, (..., dof+1, 4, 4).
+        """
+        segments = self.model.segments(frames)  # (..., B, 2, 3)
+        starts, ends = segments[..., 0, :], segments[..., 1, :]
+        radius = self._radius
+        parts = []
+        j, k = self.model.self_pairs.T
+        if len(j):
+            parts.append(segment_segment_distance(starts[..., j, :], ends[..., j, :],
+                                                  starts[..., k, :], ends[..., k, :])
+                         - 2.0 * radius)
+        if self.floor and len(self.model.floor_bodies):
+            lifted = self.model.floor_bodies
+            parts.append(np.minimum(starts[..., lifted, 2], ends[..., lifted, 2]) - radius)
+        if self._spheres:
+            parts.append((point_segment_distance(self._sphere_centre, starts[..., :, None, :],
+                                                 ends[..., :, None, :])
+                          - self._sphere_radius - radius).reshape(starts.shape[:-2] + (-1,)))
+        if self._boxes:
+            a, b = self._local(self._box_inverse, starts, ends)
+            parts.append((segment_box_distance(a, b, self._box_half) - radius)
+                         .reshape(starts.shape[:-2] + (-1,)))
+        if self._cylinders:
+            a, b = self._local(self._cylinder_inverse, starts, ends)
+            parts.append((segment_cylinder_distance(a, b, self._cylinder_radius,
+                                                    self._cylinder_half) - radius)
+                         .reshape(starts.shape[:-2] + (-1,)))
+        if not parts:
+            return np.zeros(segments.shape[:-3] + (0,))
+        return np.concatenate(parts, axis=-1)
+
+    @staticmethod
+    def _local(inverses, starts, ends):
+        """Return segment ends in each obstacle's frame, (..., B, K, 3) each."""
+        rotation, shift = inverses[:, :3, :3], inverses[:, :3, 3]
+        return tuple(np.einsum('kij,...bj->...bki', rotation, points) + shift
+                     for points in (starts, ends))
+
+    def clearance(self, frames):
+        """Return the Clearance of one configuration, ``frames`` = robot.frames(q)."""
+        distances = self.distances(frames)
+        if not len(distances):
+            return Clearance(math.inf, None, (), frozenset())
+        contacts = [Contact(first, second, float(distance), bodies)
+                    for (first, second, bodies), distance in zip(self.pairs, distances)]
+        closest = contacts[int(np.argmin(distances))]
+        collisions = tuple(sorted((c for c in contacts if c.distance < 0.0),
+                                  key=lambda c: c.distance))
+        colliding = frozenset(j for c in collisions for j in c.bodies)
+        return Clearance(closest.distance, closest, collisions, colliding)
+
+    def smallest_distances(self, frames):
+        """Return the smallest signed distance (m) of each configuration of a stack, (...)."""
+        distances = self.distances(frames)
+        if distances.shape[-1] == 0:
+            return np.full(distances.shape[:-1], math.inf)
+        return distances.min(axis=-1)
+
+
+__all__ = ['BOX', 'Clearance', 'CollisionChecker', 'Contact', 'CYLINDER', 'MAX_OBSTACLES',
+           'Obstacle', 'obstacle_problem', 'OBSTACLE_SHAPES', 'point_segment_distance',
+           'segment_box_distance', 'segment_cylinder_distance', 'segment_segment_distance',
+           'SPHERE']

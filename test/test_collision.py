@@ -1,0 +1,271 @@
+"""
+The collision checker (dh_robot_sim.collision) against coal, on the URDF's own bodies.
+
+coal, the maintained successor of hpp-fcl, is the oracle: the URDF's <collision> elements
+(a capsule is a cylinder and two spheres), posed by yourdfpy's forward kinematics, checked
+pair by pair with coal's GJK/EPA against the floor and random boxes, spheres and
+cylinders, over more than 10,000 configurations of presets and random tables.
+"""
+
+import io
+import math
+
+import coal
+from dh_robot_sim import load_preset, Robot
+from dh_robot_sim.bodies import BodyModel
+from dh_robot_sim.collision import (BOX, CollisionChecker, CYLINDER, Obstacle,
+                                    obstacle_problem, point_segment_distance,
+                                    segment_box_distance, segment_cylinder_distance,
+                                    segment_segment_distance, SPHERE)
+from dh_robot_sim.kinematics import quaternion_to_matrix
+from dh_robot_sim.urdf import robot_to_urdf
+from hypothesis import given, HealthCheck, settings, strategies as st
+import numpy as np
+import pytest
+from strategies import robots
+import yourdfpy
+
+ORACLE_PRESETS = ('puma560', 'ur5', 'panda', 'stanford', 'example3', 'scara')
+APART = 1e-9  # m: closer than this to touching, a verdict is a tie either way
+
+
+def random_obstacles(rng, reach, count=6):
+    """Return boxes, spheres and cylinders of 2-50% of ``reach``, around the base."""
+    obstacles = []
+    for k in range(count):
+        shape = (BOX, SPHERE, CYLINDER)[k % 3]
+        pose = np.eye(4)
+        pose[:3, :3] = quaternion_to_matrix(rng.normal(size=4))
+        pose[:3, 3] = rng.uniform(-0.8 * reach, 0.8 * reach, 3)
+        if shape == BOX:
+            size = rng.uniform(0.02, 0.5, 3) * reach
+        elif shape == SPHERE:
+            size = np.full(3, rng.uniform(0.02, 0.5) * reach)
+        else:
+            diameter, height = rng.uniform(0.02, 0.5, 2) * reach
+            size = np.array([diameter, diameter, height])
+        obstacles.append(Obstacle(f'cell/{k}', shape, pose, tuple(size)))
+    return obstacles
+
+
+def coal_obstacle(obstacle):
+    """Return (coal geometry, Transform3s) of an Obstacle."""
+    x, y, z = obstacle.size
+    geometry = {BOX: lambda: coal.Box(x, y, z), SPHERE: lambda: coal.Sphere(x / 2.0),
+                CYLINDER: lambda: coal.Cylinder(x / 2.0, z)}[obstacle.shape]()
+    return geometry, coal.Transform3s(obstacle.pose[:3, :3], obstacle.pose[:3, 3])
+
+
+class UrdfBodies:
+    """The URDF's <collision> elements of a robot, grouped three to a capsule, via yourdfpy."""
+
+    def __init__(self, robot, model):
+        self.urdf = yourdfpy.URDF.load(io.StringIO(robot_to_urdf(robot)),
+                                       build_scene_graph=True, load_meshes=False)
+        self.robot = robot
+        links = {link.name: link for link in self.urdf.robot.links}
+        self.parts = []  # per capsule: [(link, 4x4 link <- part, coal geometry)] * 3
+        used = {}
+        for capsule in model.capsules:
+            k = used.get(capsule.name, 0)
+            used[capsule.name] = k + 1
+            elements = links[capsule.name].collisions[3 * k:3 * k + 3]
+            self.parts.append([(capsule.name, element.origin, self._geometry(element))
+                               for element in elements])
+        assert sum(used.values()) * 3 == sum(len(link.collisions) for link in links.values())
+
+    @staticmethod
+    def _geometry(element):
+        geometry = element.geometry
+        if geometry.cylinder is not None:
+            return coal.Cylinder(geometry.cylinder.radius, geometry.cylinder.length)
+        return coal.Sphere(geometry.sphere.radius)
+
+    def posed(self, q):
+        """Return per capsule [(coal geometry, Transform3s in the world)] at q."""
+        self.urdf.update_cfg(dict(zip(self.robot.joint_names, q)))
+        posed = []
+        for parts in self.parts:
+            link_pose = self.urdf.get_transform(parts[0][0], 'world')
+            posed.append([(geometry, self._transform(link_pose @ origin))
+                          for _, origin, geometry in parts])
+        return posed
+
+    @staticmethod
+    def _transform(pose):
+        return coal.Transform3s(pose[:3, :3], pose[:3, 3])
+
+
+def coal_distance(first, second):
+    """Return coal's signed distance between two unions of (geometry, transform) (m)."""
+    request = coal.DistanceRequest()
+    request.enable_signed_distance = True
+    request.gjk_tolerance = 1e-10  # tighter, GJK can stop short: 1e-12 gave 0.18 for 0.30
+    best = math.inf
+    for geometry_a, pose_a in first:
+        for geometry_b, pose_b in second:
+            result = coal.DistanceResult()
+            best = min(best, coal.distance(geometry_a, pose_a, geometry_b, pose_b, request,
+                                           result))
+    return best
+
+
+FLOOR = [(coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0), coal.Transform3s())]
+
+
+def oracle_distances(checker, posed):
+    """Return coal's signed distance of each of checker.pairs, in its order."""
+    obstacles = {f'obstacle {o.label}': [coal_obstacle(o)] for o in checker.obstacles}
+    distances = []
+    for first, second, bodies in checker.pairs:
+        other = (posed[bodies[1]] if len(bodies) == 2
+                 else FLOOR if second == 'the floor' else obstacles[second])
+        distances.append(coal_distance(posed[bodies[0]], other))
+    return np.array(distances)
+
+
+def compare(robot, configurations, rng):
+    """Check ``configurations`` of ``robot`` against coal; return (pairs, collisions) seen."""
+    model = BodyModel(robot)
+    checker = CollisionChecker(model, floor=True, obstacles=random_obstacles(rng, robot.reach))
+    bodies = UrdfBodies(robot, model)
+    seen = collided = 0
+    for q in configurations:
+        ours = checker.distances(robot.frames(q))
+        theirs = oracle_distances(checker, bodies.posed(q))
+        decided = np.abs(theirs) > APART
+        np.testing.assert_array_equal(ours[decided] < 0.0, theirs[decided] < 0.0,
+                                      err_msg=f'verdicts of {robot} at {q.tolist()}')
+        apart = decided & (theirs > 0.0)
+        np.testing.assert_allclose(ours[apart], theirs[apart], rtol=0.0, atol=1e-6,
+                                   err_msg=f'distances of {robot} at {q.tolist()}')
+        seen += int(np.sum(decided))
+        collided += int(np.sum(decided & (theirs < 0.0)))
+    return seen, collided
+
+
+@pytest.mark.parametrize('name', ORACLE_PRESETS)
+def test_verdicts_and_distances_agree_with_coal_on_presets(name):
+    robot = load_preset(name)
+    rng = np.random.default_rng(sum(map(ord, name)))
+    configurations = [robot.random(rng) for _ in range(1000)]
+    seen, collided = compare(robot, configurations, rng)
+    assert collided > 0 and seen - collided > 0  # both verdicts were put to the test
+
+
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(robots(max_dof=6), st.integers(0, 2 ** 32 - 1))
+def test_verdicts_and_distances_agree_with_coal_on_random_tables(robot, seed):
+    rng = np.random.default_rng(seed)
+    compare(robot, [robot.random(rng) for _ in range(100)], rng)
+
+
+# ---------------------------------------------------------------------- closed forms
+def test_segment_distances_of_known_figures():
+    origin, x = np.zeros(3), np.array([1.0, 0.0, 0.0])
+    # parallel unit segments 2 m apart, and crossed ones 1 m apart at their middles
+    assert segment_segment_distance(origin, x, origin + [0, 2, 0], x + [0, 2, 0]) == 2.0
+    assert segment_segment_distance(origin, x, np.array([0.5, -1, 1]),
+                                    np.array([0.5, 1, 1])) == pytest.approx(1.0)
+    # end to end along a line, and a point (a zero-length segment) off a segment's end
+    assert segment_segment_distance(origin, x, x * 3, x * 4) == pytest.approx(2.0)
+    assert segment_segment_distance(origin, x, np.array([4.0, 4.0, 0.0]),
+                                    np.array([4.0, 4.0, 0.0])) == pytest.approx(5.0)
+    assert point_segment_distance(np.array([0.5, 3.0, 0.0]), origin, x) == pytest.approx(3.0)
+
+
+def test_box_and_cylinder_distances_of_known_figures():
+    half = np.array([1.0, 1.0, 1.0])
+    # towards a corner: (3, 3, 3) is sqrt(12) from (1, 1, 1)
+    assert segment_box_distance(np.array([3.0, 3.0, 3.0]), np.array([5.0, 5.0, 5.0]),
+                                half) == pytest.approx(math.sqrt(12.0))
+    # past an edge, parallel to it, 1 m beyond the faces x = 1 and y = 1
+    assert segment_box_distance(np.array([2.0, 2.0, -5.0]), np.array([2.0, 2.0, 5.0]),
+                                half) == pytest.approx(math.sqrt(2.0))
+    # through the middle: its deepest point is 1 m inside
+    assert segment_box_distance(np.array([-5.0, 0.0, 0.0]), np.array([5.0, 0.0, 0.0]),
+                                half) == pytest.approx(-1.0)
+    # a cylinder of radius 1 and height 2: beside it, above its rim, and along its axis
+    assert segment_cylinder_distance(np.array([3.0, 0.0, -0.5]), np.array([3.0, 0.0, 0.5]),
+                                     1.0, 1.0) == pytest.approx(2.0)
+    assert segment_cylinder_distance(np.array([4.0, 0.0, 5.0]), np.array([-4.0, 0.0, 5.0]),
+                                     1.0, 1.0) == pytest.approx(4.0)
+    assert segment_cylinder_distance(np.array([0.0, 0.0, -3.0]), np.array([0.0, 0.0, 3.0]),
+                                     1.0, 1.0) == pytest.approx(-1.0)
+
+
+# ---------------------------------------------------------------------- the model
+def test_the_floor_spares_the_bodies_of_frame_0_and_finds_a_link_below_it():
+    robot = load_preset('ur5')  # its first link stands on the floor, along joint 1's axis
+    model = BodyModel(robot)
+    assert model.frames[0] == 0 and 0 not in model.floor_bodies
+    checker = CollisionChecker(model, floor=True)
+    upright = np.array([0.0, -math.pi / 2, 0.0, -math.pi / 2, 0.0, 0.0])
+    standing = robot.frames(upright)
+    assert model.segments(standing)[0, :, 2].min() - model.radius < 0.0  # its foot, spared
+    assert checker.clearance(standing).collisions == ()
+    # at zero the UR5's wrist points down from a shoulder 8.9 cm up: it is in the floor
+    assert ('link4', 'the floor') in checker.clearance(robot.frames(robot.home)).depths()
+    q = upright.copy()
+    q[1] = math.pi / 2  # the upper arm hangs down, through the floor
+    found = checker.clearance(robot.frames(q))
+    assert found.distance < 0.0
+    assert ('link2', 'the floor') in found.depths()
+
+
+def test_neighbours_are_never_checked_and_bodies_two_joints_apart_are():
+    for name in ORACLE_PRESETS:
+        model = BodyModel(load_preset(name))
+        for j, k in model.self_pairs:
+            assert k >= j + 2 and abs(model.frames[k] - model.frames[j]) >= 2
+
+
+def test_a_folded_arm_collides_with_itself_and_the_pair_is_named():
+    # three links of 1 m in a plane: folded back, link 3 lies along link 1
+    robot = Robot(['revolute'] * 3, [0.0] * 3, [0.0] * 3, [1.0] * 3, [0.0] * 3,
+                  [-3.1] * 3, [3.1] * 3)
+    checker = CollisionChecker(BodyModel(robot))
+    assert checker.clearance(robot.frames([0.0, 0.0, 0.0])).collisions == ()
+    folded = checker.clearance(robot.frames([0.0, 3.1, 3.1]))
+    assert [(c.first, c.second) for c in folded.collisions] == [('link1', 'link3')]
+    assert folded.colliding == {0, 2}
+
+
+def test_a_sphere_in_the_way_is_named_with_its_depth():
+    robot = load_preset('puma560')
+    model = BodyModel(robot)
+    elbow = robot.frames(robot.home)[2][:3, 3]
+    pose = np.eye(4)
+    pose[:3, 3] = elbow
+    checker = CollisionChecker(model, obstacles=[Obstacle('cell/4', SPHERE, pose,
+                                                          (0.1, 0.1, 0.1))])
+    found = checker.clearance(robot.frames(robot.home))
+    assert found.closest.second == 'obstacle cell/4'
+    assert found.distance == pytest.approx(-(0.05 + model.radius))
+
+
+@pytest.mark.parametrize('shape, size, pose, reason', [
+    (SPHERE, (0.1, 0.2, 0.1), np.eye(4), 'ellipsoid'),
+    (CYLINDER, (0.1, 0.2, 0.1), np.eye(4), 'elliptic'),
+    (BOX, (0.0, 0.2, 0.1), np.eye(4), 'outside'),
+    (BOX, (1e4, 0.2, 0.1), np.eye(4), 'outside'),
+    (BOX, (math.nan, 0.2, 0.1), np.eye(4), 'not finite'),
+    (BOX, (0.1, 0.2, 0.1), np.full((4, 4), math.nan), 'pose is not finite'),
+    ('arrow', (0.1, 0.1, 0.1), np.eye(4), 'not a solid'),
+])
+def test_an_obstacle_that_is_no_solid_is_refused_with_its_name_and_reason(shape, size, pose,
+                                                                          reason):
+    problem = obstacle_problem('cell/7', shape, pose, size)
+    assert problem.startswith('obstacle cell/7') and reason in problem
+
+
+def test_a_batch_of_configurations_gives_each_its_own_smallest_distance():
+    robot = load_preset('ur5')
+    rng = np.random.default_rng(8)
+    checker = CollisionChecker(BodyModel(robot), floor=True,
+                               obstacles=random_obstacles(rng, robot.reach))
+    configurations = np.array([robot.random(rng) for _ in range(50)])
+    frames = np.array([robot.frames(q) for q in configurations])
+    batch = checker.smallest_distances(frames)
+    one_by_one = [checker.clearance(f).distance for f in frames]
+    np.testing.assert_allclose(batch, one_by_one, rtol=0.0, atol=1e-12)
