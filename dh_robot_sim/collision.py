@@ -19,7 +19,10 @@ BOX, SPHERE, CYLINDER = 'box', 'sphere', 'cylinder'
 OBSTACLE_SHAPES = (BOX, SPHERE, CYLINDER)
 SMALLEST_OBSTACLE = 1e-4  # m: a thinner scale is refused
 LARGEST_OBSTACLE = 1e3  # m: a larger scale is refused
-MAX_OBSTACLES = 256  # every check costs in proportion; more are refused
+MAX_OBSTACLES = 100  # every check costs in proportion; more are refused
+DEEPER = 1e-9  # m: a pair that overlaps more than this further has gone deeper
+CHECK_BUDGET = 20000  # pair checks (a cylinder's weighs CYLINDER_COST) in one sweep
+CYLINDER_COST = 20
 GOLDEN_STEPS = 56  # of golden-section search: the bracket shrinks to 2e-12 of the segment
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -185,6 +188,47 @@ def obstacle_problem(label, shape, pose, size):
     return None
 
 
+class ObstacleSet:
+    """
+    The obstacles of the cell, keyed by (ns, id) as RViz keys markers; at most MAX_OBSTACLES.
+
+    ``version`` counts the changes, so a checker knows when to be rebuilt.
+    """
+
+    def __init__(self):
+        self._held = {}
+        self.version = 0
+
+    def __len__(self):
+        """Return how many obstacles are held."""
+        return len(self._held)
+
+    def values(self):
+        """Return the obstacles, in the order they were first added."""
+        return list(self._held.values())
+
+    def add(self, key, obstacle):
+        """Add or replace the obstacle ``key``; return why it cannot be held, or None."""
+        if key not in self._held and len(self._held) >= MAX_OBSTACLES:
+            return (f'obstacle {obstacle.label}: {MAX_OBSTACLES} obstacles are held, the most; '
+                    'delete some first')
+        self._held[key] = obstacle
+        self.version += 1
+        return None
+
+    def delete(self, key):
+        """Delete the obstacle ``key``, if held."""
+        if self._held.pop(key, None) is not None:
+            self.version += 1
+
+    def delete_all(self, ns=None):
+        """Delete every obstacle, or those of namespace ``ns``."""
+        kept = {key: o for key, o in self._held.items() if ns is not None and key[0] != ns}
+        if len(kept) != len(self._held):
+            self._held = kept
+            self.version += 1
+
+
 class Contact(NamedTuple):
     """One checked pair: the two bodies' names, its signed distance (m), the robot's bodies."""
 
@@ -311,6 +355,17 @@ class CollisionChecker:
         colliding = frozenset(j for c in collisions for j in c.bodies)
         return Clearance(closest.distance, closest, collisions, colliding)
 
+    @property
+    def cost(self):
+        """Return what checking one configuration costs, in CHECK_BUDGET units (at least 1)."""
+        bodies = len(self.model)
+        return max(1, len(self.pairs) + (CYLINDER_COST - 1) * bodies * len(self._cylinders))
+
+    def contact(self, distances, index):
+        """Return the Contact of pair ``index`` given ``distances`` in _pairs order."""
+        first, second, bodies = self.pairs[index]
+        return Contact(first, second, float(distances[index]), bodies)
+
     def smallest_distances(self, frames):
         """Return the smallest signed distance (m) of each configuration of a stack, (...)."""
         distances = self.distances(frames)
@@ -319,7 +374,107 @@ class CollisionChecker:
         return distances.min(axis=-1)
 
 
-__all__ = ['BOX', 'Clearance', 'CollisionChecker', 'Contact', 'CYLINDER', 'MAX_OBSTACLES',
-           'Obstacle', 'obstacle_problem', 'OBSTACLE_SHAPES', 'point_segment_distance',
-           'segment_box_distance', 'segment_cylinder_distance', 'segment_segment_distance',
-           'SPHERE']
+SELF_CHECK_SLICE = 1000  # configurations whose frames are made at once
+
+
+def self_collision_free(model):
+    """
+    Return keep(configurations): for an N x dof array, which rows are free of self-collision.
+
+    ``model``: the BodyModel of the robot; N can be large, the frames are made a slice at a
+    time.
+    """
+    checker = CollisionChecker(model)
+    robot = model.robot
+
+    def keep(configurations):
+        kept = np.ones(len(configurations), dtype=bool)
+        if not checker.checks_anything:
+            return kept
+        for start in range(0, len(configurations), SELF_CHECK_SLICE):
+            part = configurations[start:start + SELF_CHECK_SLICE]
+            kept[start:start + len(part)] = checker.smallest_distances(
+                robot.frames_batch(part)) >= 0.0
+        return kept
+    return keep
+
+
+def sweep_checks(robot, radius, start, end):
+    """
+    Return how many configurations the straight joint-space path start -> end is checked at.
+
+    Enough that no point of a body moves more than ``radius`` (m) from one to the next: a
+    revolute joint moves a point at most its distance from the axis, which the reach and
+    the tool offset bound, per rad; a prismatic joint moves it 1 m per m.
+    """
+    lever = robot.reach + float(np.linalg.norm(robot.tool[:3, 3]))
+    travel = float(np.sum(np.abs(np.subtract(end, start))
+                          * np.where(robot.is_revolute, lever, 1.0)))
+    if not math.isfinite(travel):
+        return 1
+    return max(1, math.ceil(travel / radius))
+
+
+def first_blocked(distances, before):
+    """
+    Return the index of the first configuration that a protective stop forbids, or None.
+
+    ``distances`` (N, pairs): signed distances along the way; ``before`` (pairs,): where it
+    starts. A configuration is forbidden when a pair overlaps in it and overlaps deeper
+    than in the configuration before: a new collision, or going further into one. Moving
+    out of a collision, or along it no deeper, is allowed.
+    """
+    previous = np.vstack([before[None, :], distances[:-1]])
+    forbidden = np.any((distances < 0.0) & (distances < previous - DEEPER), axis=1)
+    hits = np.flatnonzero(forbidden)
+    return int(hits[0]) if len(hits) else None
+
+
+class Sweep(NamedTuple):
+    """
+    A protective stop's check of a straight move: how far it may go.
+
+    ``q``: the last allowed configuration checked; ``blocked``: the Contact that forbade
+    the next one (None when none did); ``complete``: whether ``q`` is the move's end;
+    ``distances``: the signed distances at ``q`` (pairs,).
+    """
+
+    q: np.ndarray
+    blocked: object
+    complete: bool
+    distances: np.ndarray
+
+
+def sweep(robot, checker, start, end, before=None):
+    """
+    Return the Sweep of the straight move start -> end of ``robot`` under ``checker``.
+
+    Checked at sweep_checks() configurations, of which at most CHECK_BUDGET / cost in one
+    call: a longer move is checked that far, and ``complete`` is False. ``before``: the
+    distances at ``start``, when known.
+    """
+    start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+    if before is None:
+        before = checker.distances(robot.frames(start))
+    needed = sweep_checks(robot, checker.model.radius, start, end)
+    count = min(needed, max(1, CHECK_BUDGET // checker.cost))
+    fractions = np.arange(1, count + 1) / needed
+    configurations = start + fractions[:, None] * (end - start)
+    if count == needed:
+        configurations[-1] = end
+    distances = checker.distances(robot.frames_batch(configurations))
+    blocked = first_blocked(distances, before)
+    if blocked is None:
+        return Sweep(configurations[-1], None, count == needed, distances[-1])
+    row = distances[blocked]
+    previous = before if blocked == 0 else distances[blocked - 1]
+    culprit = int(np.argmin(np.where((row < 0.0) & (row < previous - DEEPER), row, np.inf)))
+    q = start if blocked == 0 else configurations[blocked - 1]
+    return Sweep(q, checker.contact(row, culprit), False, previous)
+
+
+__all__ = ['BOX', 'CHECK_BUDGET', 'Clearance', 'CollisionChecker', 'Contact', 'CYLINDER',
+           'first_blocked', 'MAX_OBSTACLES', 'Obstacle', 'obstacle_problem', 'ObstacleSet',
+           'OBSTACLE_SHAPES', 'point_segment_distance', 'segment_box_distance',
+           'segment_cylinder_distance', 'segment_segment_distance', 'self_collision_free',
+           'SPHERE', 'Sweep', 'sweep', 'sweep_checks']

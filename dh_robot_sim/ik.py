@@ -110,7 +110,7 @@ class StartTable:
 
 def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
              max_iterations=MAX_ITERATIONS, restarts=RESTARTS, starts=None, rng=None,
-             time_budget=None):
+             time_budget=None, accept=None):
     """
     Return an IKResult for ``robot`` reaching the 4x4 world <- tool pose ``target``.
 
@@ -124,6 +124,9 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
     ``time_budget``: seconds of the calling thread's CPU time for the search at most
     (None: no limit), so a busy machine delays the answer but does not change it; once
     spent, the result is the best configuration found so far, with its residuals.
+    ``accept(q)``: whether a solution is wanted (one free of collisions, say); a solution
+    it refuses is kept only until the search finds one it takes, and is the answer when
+    the search ends without one.
     ValueError for a target that is not a rigid transform.
     """
     target = np.asarray(target, dtype=float)
@@ -163,7 +166,7 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
         return error[:3] @ error[:3] <= tolerance ** 2 and (
             position_only or error[3:] @ error[3:] <= tolerance ** 2)
 
-    best = None
+    best = refused = found = None
     iterations = 0
     for attempt in range(1 + restarts):
         if attempt < len(first_guesses):
@@ -207,11 +210,16 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
             if trial[4] >= cost:
                 break
             q, transform, jacobian, error, cost = trial
-        if best is None or cost < best[1]:
+        if converged(error):
+            if accept is None or accept(q):
+                found = (q, cost, transform)
+                break
+            refused = refused or (q, cost, transform)
+        elif best is None or cost < best[1]:
             best = (q, cost, transform)
-        if converged(error) or time.thread_time() > deadline:
+        if time.thread_time() > deadline:
             break
-    q, _, transform = best
+    q, _, transform = found or refused or best
     position_error = float(np.linalg.norm(target_position - transform[:3, 3]))
     orientation_error = float(np.linalg.norm(
         rotation_vector(target_rotation @ transform[:3, :3].T)))

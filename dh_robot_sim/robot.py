@@ -502,16 +502,38 @@ class Robot:
             self._compose_block(variables, out[start:stop], work[:, :, :stop - start])
         return out if self._tool_is_identity else out @ self._tool
 
-    def _compose_block(self, qs_t, out, work):
+    def frames_batch(self, configurations):
+        """
+        Return every D-H frame for each row of an N x dof array, N x (dof+1) x 4 x 4 (m).
+
+        Entry [k, i] is frame i of configuration k, as frames() gives it; vectorised over N.
+        """
+        qs = np.asarray(configurations, dtype=float)
+        if qs.ndim != 2 or qs.shape[1] != self.dof:
+            raise ValueError(f'expected an N x {self.dof} array of configurations, '
+                             f'got shape {qs.shape}')
+        n = qs.shape[0]
+        frames = np.zeros((n, self.dof + 1, 4, 4))
+        frames[:, :, 3, 3] = 1.0
+        block_t = qs.T
+        variables = np.ascontiguousarray(block_t + self._offset[:, None]
+                                         if self._has_offset else block_t)
+        self._compose_block(variables, np.zeros((n, 4, 4)), np.empty((7, 3, n)), frames)
+        return frames
+
+    def _compose_block(self, qs_t, out, work, frames=None):
         """
         Write base * A1 ... An into ``out`` (B x 4 x 4) for the D-H variables ``qs_t`` (dof x B).
 
         ``work`` is scratch of shape (7, 3, B). The running frame is kept as four 3 x B
-        arrays, rotation columns x, y, z and origin p, updated in place.
+        arrays, rotation columns x, y, z and origin p, updated in place. With ``frames``
+        (B x (dof+1) x 4 x 4), every frame from 0 to n is written there too.
         """
         x, y, z, p, t1, t2 = work[0], work[1], work[2], work[3], work[4], work[5]
         for k, column in enumerate((x, y, z, p)):
             column[...] = self._base[:3, k, None]
+            if frames is not None:
+                frames[:, 0, :3, k] = column.T
         ct, st = work[6, 0], work[6, 1]
         standard = self._convention == STANDARD
         for i, (revolute, theta, d, a, ca, sa, _) in enumerate(self._links):
@@ -531,6 +553,9 @@ class Robot:
                 p += t1
             if standard:
                 _twist_and_offset(x, y, z, p, t1, t2, a, ca, sa)
+            if frames is not None:
+                for k, column in enumerate((x, y, z, p)):
+                    frames[:, i + 1, :3, k] = column.T
         for k, column in enumerate((x, y, z, p)):
             out[:, :3, k] = column.T
 

@@ -48,26 +48,33 @@ class Workspace:
         return f'{len(self)} samples; bounding box (m): {box}'
 
 
-def sample_workspace(robot, samples=DEFAULT_SAMPLES, rng=None, cancelled=None):
+def sample_workspace(robot, samples=DEFAULT_SAMPLES, rng=None, cancelled=None, keep=None):
     """
     Return the Workspace of ``samples`` configurations drawn uniformly inside the limits.
 
     ``rng`` is a numpy Generator (a fresh one when None). The poses are computed SLICE
     configurations at a time; ``cancelled``, when given, is asked before each slice and
-    a True answer abandons the work: the result is then None. ValueError unless
-    samples >= 1.
+    a True answer abandons the work: the result is then None. ``keep``, when given, maps
+    an N x dof array to which rows count (collision-free ones, say): the others are left
+    out, and the workspace has fewer samples (at least one: the home configuration's tool
+    position when none counts). ValueError unless samples >= 1.
     """
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
         raise ValueError(f'workspace samples must be a whole number >= 1, got {samples!r}')
     rng = np.random.default_rng() if rng is None else rng
     samples = int(samples)
     points = np.empty((samples, 3))
+    kept = np.ones(samples, dtype=bool)
     for start in range(0, samples, SLICE):
         if cancelled is not None and cancelled():
             return None
         count = min(SLICE, samples - start)
         configurations = rng.uniform(robot.lower, robot.upper, size=(count, robot.dof))
         points[start:start + count] = robot.fk_batch(configurations)[:, :3, 3]
+        if keep is not None:
+            kept[start:start + count] = keep(configurations)
+    if keep is not None:
+        points = points[kept] if kept.any() else robot.fk(robot.home)[None, :3, 3]
     return Workspace(points)
 
 

@@ -13,13 +13,14 @@ import math
 import coal
 from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.bodies import BodyModel
-from dh_robot_sim.collision import (BOX, CollisionChecker, CYLINDER, Obstacle,
-                                    obstacle_problem, point_segment_distance,
-                                    segment_box_distance, segment_cylinder_distance,
-                                    segment_segment_distance, SPHERE)
+from dh_robot_sim.collision import (BOX, CHECK_BUDGET, CollisionChecker, CYLINDER,
+                                    first_blocked, Obstacle, obstacle_problem,
+                                    point_segment_distance, segment_box_distance,
+                                    segment_cylinder_distance, segment_segment_distance,
+                                    SPHERE, sweep, sweep_checks)
 from dh_robot_sim.kinematics import quaternion_to_matrix
 from dh_robot_sim.urdf import robot_to_urdf
-from hypothesis import given, HealthCheck, settings, strategies as st
+from hypothesis import assume, given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
 from strategies import robots
@@ -269,3 +270,54 @@ def test_a_batch_of_configurations_gives_each_its_own_smallest_distance():
     batch = checker.smallest_distances(frames)
     one_by_one = [checker.clearance(f).distance for f in frames]
     np.testing.assert_allclose(batch, one_by_one, rtol=0.0, atol=1e-12)
+
+
+# ---------------------------------------------------------------------- the protective stop
+@settings(max_examples=60, deadline=None)
+@given(robots(max_dof=6), st.integers(0, 2 ** 32 - 1))
+def test_a_sweep_checks_so_finely_that_no_body_moves_more_than_its_radius(robot, seed):
+    rng = np.random.default_rng(seed)
+    model = BodyModel(robot)
+    start, end = robot.random(rng), robot.random(rng)
+    count = sweep_checks(robot, model.radius, start, end)
+    path = start + np.linspace(0.0, 1.0, count + 1)[:, None] * (end - start)
+    ends = model.segments(robot.frames_batch(path))  # (count + 1, B, 2, 3)
+    if len(model):
+        moved = np.linalg.norm(np.diff(ends, axis=0), axis=-1).max()
+        assert moved <= model.radius * (1.0 + 1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from(ORACLE_PRESETS), st.integers(0, 2 ** 32 - 1))
+def test_a_sweep_stops_at_the_last_free_configuration_before_a_collision(name, seed):
+    robot = load_preset(name)
+    rng = np.random.default_rng(seed)
+    checker = CollisionChecker(BodyModel(robot), floor=False,
+                               obstacles=random_obstacles(rng, robot.reach, count=3))
+    start = next((q for q in (robot.random(rng) for _ in range(1000))
+                  if checker.clearance(robot.frames(q)).distance >= 0.0), None)
+    assume(start is not None)  # an obstacle can fill the whole reach
+    end = robot.random(rng)
+    result = sweep(robot, checker, start, end)
+    assert checker.clearance(robot.frames(result.q)).distance >= 0.0
+    needed = sweep_checks(robot, checker.model.radius, start, end)
+    if result.blocked is None:
+        assert result.complete == (needed <= CHECK_BUDGET // checker.cost)
+        if result.complete:
+            np.testing.assert_array_equal(result.q, end)
+    else:
+        # the next configuration checked on the way overlaps, on the pair it names
+        ahead = result.q + (end - start) / needed
+        found = checker.clearance(robot.frames(ahead))
+        assert (result.blocked.first, result.blocked.second) in found.depths()
+
+
+def test_first_blocked_forbids_a_new_or_deeper_overlap_but_not_leaving_one():
+    before = np.array([0.1, -0.02])
+    path = np.array([[0.05, -0.01],   # out of the second pair's overlap: allowed
+                     [0.02, -0.01],   # no deeper: allowed
+                     [0.01, -0.015],  # deeper again: forbidden
+                     [-0.01, 0.0]])
+    assert first_blocked(path, before) == 2
+    assert first_blocked(path[:2], before) is None
+    assert first_blocked(np.array([[-0.001, -0.03]]), np.array([0.0, -0.02])) == 0

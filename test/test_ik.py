@@ -3,8 +3,8 @@
 import math
 
 from dh_robot_sim import load_preset, Robot
-from dh_robot_sim.ik import (into_limits, MAX_ITERATIONS, RANDOM_STATE, solve_ik, StartTable,
-                             TOLERANCE)
+from dh_robot_sim.ik import (into_limits, MAX_ITERATIONS, RANDOM_STATE, RESTARTS, solve_ik,
+                             StartTable, TOLERANCE)
 from dh_robot_sim.kinematics import translation
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -379,3 +379,19 @@ def test_each_step_taken_is_one_iteration():
     far = robot.fk(np.radians([60, 50, -80, 40, 30, 20]))
     for steps in (1, 3):
         assert solve_ik(robot, far, restarts=0, max_iterations=steps).iterations == steps
+
+
+def test_a_solution_refused_by_accept_gives_way_to_another_and_is_the_answer_when_alone():
+    robot = load_preset('puma560')
+    target = robot.fk(np.array([0.3, -0.4, 0.5, 0.2, 0.6, -0.1]))
+    first = solve_ik(robot, target, q0=robot.home)
+    assert first.success
+
+    def elsewhere(q):
+        return np.linalg.norm(q - first.q) > 1e-3
+    other = solve_ik(robot, target, q0=robot.home, accept=elsewhere)
+    assert other.success and elsewhere(other.q)
+    np.testing.assert_allclose(robot.fk(other.q), target, atol=1e-9)
+    refused = solve_ik(robot, target, q0=robot.home, accept=lambda q: False)
+    assert refused.success and refused.attempts == 1 + RESTARTS  # it searched on, kept it
+    np.testing.assert_allclose(refused.q, first.q, atol=1e-12)

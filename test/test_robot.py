@@ -543,3 +543,14 @@ def test_pose_and_jacobian_are_fk_and_the_jacobian():
     pose, jacobian = robot.pose_and_jacobian(q)
     np.testing.assert_allclose(pose, robot.fk(q), atol=1e-12)
     np.testing.assert_allclose(jacobian, robot.jacobian(q), atol=1e-12)
+
+
+@settings(max_examples=60, deadline=None)
+@given(robots(max_dof=8), st.integers(0, 2 ** 32 - 1), st.integers(1, 7))
+def test_frames_batch_gives_each_configuration_its_frames(robot, seed, count):
+    rng = np.random.default_rng(seed)
+    configurations = np.array([robot.random(rng) for _ in range(count)])
+    batch = robot.frames_batch(configurations)
+    assert batch.shape == (count, robot.dof + 1, 4, 4)
+    for frames, q in zip(batch, configurations):
+        np.testing.assert_allclose(frames, robot.frames(q), rtol=0.0, atol=1e-12)

@@ -126,3 +126,12 @@ def test_one_sample_and_a_count_past_one_slice_are_sampled_exactly():
 def test_the_workspace_marker_is_green_where_no_colour_of_its_own_is_given():
     spec = workspace_spec(sample_workspace(load_preset('puma560'), 5), 1.0)
     assert spec.color == tuple(MID_COLOUR)
+
+
+def test_kept_samples_are_those_keep_takes_and_none_kept_leaves_the_home_position():
+    robot = load_preset('planar_3r')
+    rng = np.random.default_rng(4)
+    upper_half = sample_workspace(robot, 3000, rng, keep=lambda qs: qs[:, 0] > 0.0)
+    assert 0 < len(upper_half) < 3000
+    none = sample_workspace(robot, 50, rng, keep=lambda qs: np.zeros(len(qs), dtype=bool))
+    np.testing.assert_allclose(none.points, [robot.fk(robot.home)[:3, 3]])
