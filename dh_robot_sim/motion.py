@@ -259,15 +259,15 @@ class Motion:
         """Return where the robot at ``q`` is going: its goal under speed limits, else q."""
         return q if self.goal is None else self.goal
 
-    def command(self, q):
+    def command(self, q, paced=False):
         """
         Take ``q`` (inside the limits) as the new goal; any trajectory is dropped.
 
-        Return True when the robot must step there (speed limits), False when ``q`` is to
-        be taken at once.
+        Return True when the robot must step there (speed limits, or ``paced``: a move
+        checked a part at a time), False when ``q`` is to be taken at once.
         """
         self.trajectory = None
-        if self.instantaneous:
+        if self.instantaneous and not paced:
             self.goal = None
             return False
         self.goal = q

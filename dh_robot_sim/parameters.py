@@ -166,6 +166,37 @@ def tolerance(name, value):
     return None
 
 
+COLLISION_CHECKS = ('off', 'warn', 'stop')
+MAX_LINK_RADIUS = 1.0  # m
+
+
+def collision_mode(value):
+    """Return the collision_check mode of a value that passed its check: false is 'off'."""
+    return 'off' if value is False else value
+
+
+def collision_check(name, value):
+    """
+    Return why ``value`` is not one of COLLISION_CHECKS, or None.
+
+    false is 'off' too: YAML, and so ``-p collision_check:=off``, reads off as false.
+    """
+    if value is False or (isinstance(value, str) and value in COLLISION_CHECKS):
+        return None
+    shown = repr(value[:64]) if isinstance(value, str) else type(value).__name__
+    return f"{name} must be 'off', 'warn' or 'stop' (lower case), not {shown}"
+
+
+def link_radius(name, value):
+    """Return why ``value`` is not 0 (from the robot's size) or a radius up to 1 m, or None."""
+    if not (_is_number(value) and math.isfinite(value) and 0.0 <= value <= MAX_LINK_RADIUS):
+        return (f"{name} must be a number of m from 0 (from the robot's size) to "
+                f'{MAX_LINK_RADIUS:g}, got {value!r}')
+    if 0.0 < value < SMALLEST_NUMBER:
+        return f'{name} must be 0 or at least {SMALLEST_NUMBER:g} m'
+    return None
+
+
 def file_name(name, value):
     """Return why ``value`` is not empty or a plain file name (no path), or None."""
     problem = text(name, value)
@@ -311,6 +342,22 @@ def parameter_table():
                       "a goal's default time after its last point to be within the goal "
                       'tolerance (s, 0 to 1e6; 0 = until the robot comes to rest)', tolerance,
                       '0', dynamic_typing=True),
+        ParameterSpec('collision_check', 'string or false', 'warn',
+                      'what a collision of the links (with each other, the floor or '
+                      "obstacles) does: 'off' (not checked), 'warn' (a warning, the bodies red "
+                      "in robot_markers) or 'stop' (a protective stop before it); YAML reads "
+                      'off as false, which is off too', collision_check, '`warn`',
+                      dynamic_typing=True),
+        ParameterSpec('collision_floor', 'bool', False,
+                      'the plane z = 0 of frame_id is solid (the bodies of frame 0 excepted)',
+                      flag, 'false'),
+        ParameterSpec('link_radius', 'double', 0.0,
+                      'radius of the link capsules (m, up to 1): drawn, in the URDF and '
+                      "checked; 0 = 1.25% of the robot's size (taken on ~/set)", link_radius,
+                      '0', dynamic_typing=True),
+        ParameterSpec('workspace_collision_free', 'bool', False,
+                      '~/workspace leaves out the samples in which the robot collides with '
+                      'itself', flag, 'false'),
         ParameterSpec('sim_rate', 'double', 100.0,
                       'rate of the motion toward targets and along trajectories (Hz, 1 to 1000)',
                       rate_between(1.0, 1000.0), '100', read_only=True, dynamic_typing=True),

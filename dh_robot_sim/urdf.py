@@ -183,8 +183,9 @@ def robot_to_urdf(robot, name='dh_robot', root_link='world', velocity_limits=Non
     """
     velocities = urdf_velocities(velocity_limits, robot.dof)
     shapes = link_shapes(robot, link_radius)
+    used = {material for visuals, _ in shapes.values() for _, material in visuals}
     materials = [f'  <material name="{material}"><color rgba="{" ".join(map(repr, rgba))}"/>'
-                 '</material>' for material, rgba in MATERIALS]
+                 '</material>' for material, rgba in MATERIALS if material in used]
     parts = [f'<?xml version="1.0"?>\n<robot name={quoteattr(name)}>', *materials,
              _link(root_link)]
     for joint in urdf_joints(robot, root_link):

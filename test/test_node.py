@@ -8,6 +8,7 @@ import time
 
 from builtin_interfaces.msg import Duration
 from dh_robot_sim import load_preset, PRESETS, Robot
+from dh_robot_sim.bodies import BodyModel
 from dh_robot_sim.motion import MAX_TRAJECTORY_BYTES
 from dh_robot_sim.parameters import (parameter_problem, PARAMETERS, robot_from_parameters,
                                      ROBOT_PARAMETERS, robot_to_parameters)
@@ -269,9 +270,8 @@ def test_markers_are_latched_with_deleteall_first(sim):
     # only what moves, unless this was the whole refresh of each second
     assert [(m.ns, m.id) for m in moved] in (moving, keys)
     links = next(m for m in moved if m.ns == 'links')
-    origins = node.robot.frames(node.q)[:, :3, 3]
-    np.testing.assert_allclose([(p.x, p.y, p.z) for p in links.points[1::2]], origins[1:],
-                               atol=1e-12)
+    bodies = BodyModel(node.robot).segments(node.robot.frames(node.q)).reshape(-1, 3)
+    np.testing.assert_allclose([(p.x, p.y, p.z) for p in links.points], bodies, atol=1e-12)
     red = next(m for m in moved if m.ns == 'projection' and m.id == 0)
     np.testing.assert_allclose([red.pose.position.x, red.pose.position.y, red.pose.position.z],
                                node.robot.fk(node.q)[:3, 3], atol=1e-12)
@@ -413,8 +413,8 @@ def test_unwatched_markers_are_not_republished_and_a_late_joiner_gets_them_curre
                                            for a in late.markers[1:] for m in a.markers),
                                timeout=3.0)
         current = next(m for m in late.markers[-1].markers if m.ns == 'links')
-        origins = node.robot.frames(node.q)[:, :3, 3]
-        np.testing.assert_allclose([(p.x, p.y, p.z) for p in current.points[1::2]], origins[1:],
+        bodies = BodyModel(node.robot).segments(node.robot.frames(node.q)).reshape(-1, 3)
+        np.testing.assert_allclose([(p.x, p.y, p.z) for p in current.points], bodies,
                                    atol=1e-12)
     finally:
         if late is not None:

@@ -17,6 +17,7 @@ from control_msgs.action import FollowJointTrajectory
 from control_msgs.msg import JointTolerance
 from dh_robot_sim.parameters import MAX_TEXT, PARAMETERS, PRESET_NAMES as PRESETS
 from dh_robot_sim.ros.parameter_server import MAX_REQUEST_NAMES
+from dh_robot_sim.ros.qos import OBSTACLES
 from geometry_msgs.msg import PoseStamped
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
@@ -28,6 +29,7 @@ from rclpy.action import ActionClient
 from ros_harness import Probe, Simulator
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from visualization_msgs.msg import Marker, MarkerArray
 
 pytestmark = pytest.mark.ros
 
@@ -40,7 +42,8 @@ names = st.one_of(st.sampled_from(['joint1', 'joint2', 'joint6', 'j', '']),
                   st.text(max_size=12))
 texts = st.one_of(st.sampled_from(['puma560', 'scara', 'degree', 'modified', 'world', 'map',
                                    'joint1', 'revolute', 'prismatic', '', 'tool', 'link0',
-                                   'x.yaml', '/dev/stdin', 'sub/dir.yaml']),
+                                   'x.yaml', '/dev/stdin', 'sub/dir.yaml', 'stop', 'warn',
+                                   'off']),
                   st.text(max_size=40).filter(lambda text: not text.startswith(('/', '~'))),
                   st.just('f' * 5000))
 # Every type a ROS parameter can have, with any value of it.
@@ -90,10 +93,42 @@ goal = st.tuples(st.just('goal'), st.tuples(
 # A flood of goals, as many as a client's own response queue (depth 10) holds; and cancels
 # of goals that are not, or no longer, the node's.
 goal_flood = st.tuples(st.just('flood'), st.integers(2, 10))
+# Markers on obstacles of any type, action, frame, pose and scale; and more solids than held.
+obstacle_marker = st.tuples(st.integers(0, 12), st.integers(0, 4), st.sampled_from(
+    ['world', 'map', '']), st.sampled_from(['cell', '', 'x' * 300]), st.integers(-3, 3),
+    st.lists(numbers, min_size=10, max_size=10))
+obstacles = st.tuples(st.just('obstacles'), st.lists(obstacle_marker, max_size=6))
+obstacle_flood = st.tuples(st.just('obstacle flood'), st.integers(100, 1500))
 cancel = st.tuples(st.just('cancel'), st.binary(min_size=16, max_size=16))
 actions = st.lists(st.one_of(set_parameter, repeated_preset, call_service, joint_command,
-                             target_pose, trajectory, goal, goal_flood, cancel),
+                             target_pose, trajectory, goal, goal_flood, cancel, obstacles,
+                             obstacle_flood),
                    min_size=1, max_size=5)
+
+
+def obstacle_markers(drawn):
+    """Return visualization_msgs/Markers of what hypothesis drew for obstacles."""
+    markers = []
+    for kind, action, frame_id, ns, marker_id, values in drawn:
+        marker = Marker(type=kind, action=action, ns=ns, id=marker_id)
+        marker.header.frame_id = frame_id
+        p, o, scale = marker.pose.position, marker.pose.orientation, marker.scale
+        p.x, p.y, p.z, o.x, o.y, o.z, o.w, scale.x, scale.y, scale.z = values
+        markers.append(marker)
+    return markers
+
+
+def cube_flood(count):
+    """Return ``count`` distinct small cubes in world, out of the Puma's way."""
+    markers = []
+    for k in range(count):
+        marker = Marker(type=Marker.CUBE, action=Marker.ADD, ns='flood', id=k)
+        marker.header.frame_id = 'world'
+        marker.pose.position.x, marker.pose.position.z = 5.0 + 0.01 * k, 5.0
+        marker.pose.orientation.w = 1.0
+        marker.scale.x = marker.scale.y = marker.scale.z = 0.005
+        markers.append(marker)
+    return markers
 
 
 def hostile_goal(joint_names, points, path, goal, goal_time, stamp):
@@ -130,6 +165,7 @@ class Peer(Probe):
         super().__init__(context)
         self.follow = ActionClient(self.node, FollowJointTrajectory, FOLLOW)
         self.cancels = self.node.create_client(CancelGoal, f'{FOLLOW}/_action/cancel_goal')
+        self.obstacles = self.node.create_publisher(MarkerArray, 'obstacles', OBSTACLES)
         self.parameters = self.node.create_client(SetParameters, 'dh_sim_node/set_parameters')
         self.atomically = self.node.create_client(SetParametersAtomically,
                                                   'dh_sim_node/set_parameters_atomically')
@@ -167,6 +203,9 @@ class Peer(Probe):
             assert self.spin_until(self.cancels.service_is_ready)
             future = self.cancels.call_async(request)
             assert self.spin_until(future.done, ANSWER_TIMEOUT), 'cancel unanswered'
+        elif kind in ('obstacles', 'obstacle flood'):
+            self.obstacles.publish(MarkerArray(markers=obstacle_markers(detail)
+                                               if kind == 'obstacles' else cube_flood(detail)))
         elif kind == 'call':
             future = self.call_async(detail)
             assert self.spin_until(future.done, 60.0), f'~/{detail} unanswered'
@@ -218,8 +257,18 @@ class Peer(Probe):
         self.checked = len(self.states)
 
     def good_command_is_answered(self):
-        """Command the first joint to a value inside its limits other than its own."""
+        """
+        Command the first joint to a value inside its limits other than its own.
+
+        A protective stop may rightly hold the robot before an obstacle drawn here, so the
+        check is made with collisions warned of, not stopped.
+        """
         assert self.spin_until(lambda: self.states and self.descriptions)
+        assert self.spin_until(self.parameters.service_is_ready)
+        future = self.parameters.call_async(SetParameters.Request(parameters=[ParameterMessage(
+            name='collision_check', value=ParameterValue(type=ParameterType.PARAMETER_STRING,
+                                                         string_value='warn'))]))
+        assert self.spin_until(future.done, ANSWER_TIMEOUT), 'set_parameters unanswered'
         state = self.states[-1]
         limits = urdf_limits(self.descriptions[-1].data)
         name = state.name[0]

@@ -13,12 +13,14 @@ import time
 
 from dh_robot_sim import load_preset
 from dh_robot_sim.ros.conversions import pose_to_matrix
+from dh_robot_sim.ros.qos import OBSTACLES
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
 import rclpy
 from ros_harness import free_port, PanelProcess, Probe, Simulator
 from sensor_msgs.msg import JointState
+from visualization_msgs.msg import Marker, MarkerArray
 
 pytestmark = pytest.mark.ros
 
@@ -457,3 +459,41 @@ def test_a_port_in_use_is_said_and_the_next_free_one_is_served():
         code, err = panel.stop()
     assert served != port and code == 0, err
     assert f'port {port} is in use; serving on {served}' in err, err
+
+
+def test_obstacles_are_drawn_and_the_links_in_one_turn_red(session):
+    page, probe = session.page, session.probe
+    obstacles = probe.node.create_publisher(MarkerArray, 'obstacles', OBSTACLES)
+    cube = Marker(type=Marker.CUBE, action=Marker.ADD, ns='cell', id=1)
+    cube.header.frame_id = 'world'
+    cube.pose.position.x, cube.pose.position.z = 0.4, 0.2  # above the upper arm at home
+    cube.pose.orientation.w = 1.0
+    cube.scale.x = cube.scale.y = cube.scale.z = 0.12
+    cube.color.r, cube.color.g, cube.color.a = 1.0, 0.85, 1.0  # a yellow nothing else is
+
+    def go(q):
+        probe.send(PUMA.joint_names, q)
+        assert probe.spin_until(lambda: probe.states and np.allclose(
+            probe.states[-1].position, q, rtol=0.0, atol=1e-12))
+    go(PUMA.home)
+    close_notices(page)
+
+    def yellow(picture):  # the cube's three shaded faces, and nothing grey or white
+        r, g, b = np.moveaxis(picture[:, :950], 2, 0)
+        return int(((r > 0.6) & (g > 0.55) & (b < 0.7 * g) & (r - b > 0.3)).sum())
+
+    def red(picture):  # COLLIDING_RED as viser's lines show it: a light red, (0.95, 0.45, 0.42)
+        r, g, b = np.moveaxis(picture[:, :950], 2, 0)
+        return int(((r > 0.88) & (g > 0.3) & (g < 0.6) & (np.abs(g - b) < 0.08)).sum())
+    before = screenshot(page)
+    obstacles.publish(MarkerArray(markers=[cube]))
+    drawn = picture_when(page, lambda picture: yellow(picture) > yellow(before) + 1000)
+    assert yellow(drawn) > yellow(before) + 1000, 'the obstacle was not drawn'
+    go([0.0, 0.42, 0.0, 0.0, 0.0, 0.0])  # into it
+    reddened = picture_when(page, lambda picture: red(picture) > red(drawn) + 100)
+    assert red(reddened) > red(drawn) + 100, 'the colliding links did not turn red'
+    obstacles.publish(MarkerArray(markers=[Marker(action=Marker.DELETEALL)]))
+    go(PUMA.home)
+    cleared = picture_when(page, lambda picture: yellow(picture) <= yellow(before) + 100)
+    assert yellow(cleared) <= yellow(before) + 100, 'the deleted obstacle stayed'
+    probe.node.destroy_publisher(obstacles)

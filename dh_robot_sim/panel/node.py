@@ -34,7 +34,7 @@ from ..ros.conversions import pose_to_matrix, spec_from_marker
 from ..ros.helper import Handoff
 from ..ros.lifecycle import shortened
 from ..ros.node import NODE_NAME as SIMULATOR
-from ..ros.qos import LATCHED
+from ..ros.qos import LATCHED, OBSTACLES
 
 PANEL_NAME = 'dh_sim_panel'
 FOLLOW_RATE = 30.0  # Hz: controls, readout and gizmo follow the robot at most this often
@@ -82,6 +82,7 @@ class PanelNode(Node):
         for message_type, topic, callback, qos in (
                 (MarkerArray, 'robot_markers', self._on_markers, LATCHED),
                 (MarkerArray, 'workspace_markers', self._on_workspace, LATCHED),
+                (MarkerArray, 'obstacles', self._on_obstacles, OBSTACLES),
                 (String, 'robot_description', self._on_description, LATCHED),
                 (ParameterEvent, '/parameter_events', self._on_parameter_event, 10)):
             self.create_subscription(message_type, topic, callback, qos, **quiet)
@@ -239,6 +240,9 @@ class PanelNode(Node):
 
     def _on_workspace(self, array):
         self._apply(self.page.workspace, array)
+
+    def _on_obstacles(self, array):
+        self._apply(self.page.obstacles, array)
 
     def _apply(self, viewer, array):
         changes = [('DELETEALL', None) if m.action == Marker.DELETEALL else

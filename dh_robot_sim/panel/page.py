@@ -58,6 +58,7 @@ class Page:
         self.table = TableEditor(server, simulator, hand, self.show_answer)
         self.robot = MarkerViewer(server.scene, '/robot')
         self.workspace = MarkerViewer(server.scene, '/workspace')
+        self.obstacles = MarkerViewer(server.scene, '/obstacles')
         self.gizmo = Gizmo(server, simulator)
         self._framed = None  # the room the camera was last framed on
 
@@ -99,7 +100,7 @@ class Page:
                     problems.append(problem)
         if viewer is self.workspace:
             viewer.set_visible(self.show_workspace.value is True)
-        else:
+        elif viewer is self.robot:
             self._frame_camera()
         return problems
 

@@ -83,6 +83,9 @@ def draw(scene, name, spec):
         segments = _segments(spec)
         if not len(segments):
             return None
+        if spec.colors is not None and kind == 'LINE_LIST':  # a colour per point, as RViz
+            color = np.array([rgb(c) for c in np.asarray(spec.colors, dtype=float)],
+                             dtype=np.uint8)[:2 * len(segments)].reshape(-1, 2, 3)
         return scene.add_line_segments(name, segments, color, thickness=sx, **where)
     if kind == 'TRIANGLE_LIST':
         count = len(points) // 3 * 3

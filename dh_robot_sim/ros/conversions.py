@@ -5,11 +5,14 @@ The one place where the node, ``dh_sim_snapshot --live`` and the tests turn ROS 
 into the core's numpy values (m, rad; 4x4 transforms world <- frame) and back.
 """
 
+import math
+
 from geometry_msgs.msg import Point, Pose
 import numpy as np
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
 from visualization_msgs.msg import Marker
 
+from ..collision import BOX, CYLINDER, Obstacle, obstacle_problem, SPHERE
 from ..kinematics import matrix_to_quaternion, quaternion_to_matrix
 from ..markers import MARKER_KINDS, MarkerSpec
 
@@ -115,6 +118,35 @@ def spec_from_marker(marker):
                       (marker.scale.x, marker.scale.y, marker.scale.z),
                       (color.r, color.g, color.b, color.a), points,
                       text=marker.text or None, colors=colors)
+
+
+OBSTACLE_MARKER_SHAPES = {Marker.CUBE: BOX, Marker.SPHERE: SPHERE, Marker.CYLINDER: CYLINDER}
+
+
+def obstacle_from_marker(marker, frame_id):
+    """
+    Return the Obstacle of an ADD marker in ``frame_id``, or the reason it is none (str).
+
+    CUBE, SPHERE and CYLINDER are solids, as RViz draws them: the scale is the size (m).
+    """
+    label = f'{marker.ns[:64]}/{marker.id}'
+    if marker.header.frame_id != frame_id:
+        return (f'obstacle {label}: frame {marker.header.frame_id[:64]!r} is not '
+                f'{frame_id!r}, the frame obstacles are in')
+    shape = OBSTACLE_MARKER_SHAPES.get(marker.type)
+    if shape is None:
+        return (f'obstacle {label}: marker type {marker.type} is not a solid (CUBE, SPHERE '
+                'or CYLINDER)')
+    o = marker.pose.orientation
+    norm = math.sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w)
+    if not 1e-6 < norm < 1e6:  # NaN fails this too
+        return f'obstacle {label}: its orientation {(o.x, o.y, o.z, o.w)} is no rotation'
+    pose = pose_to_matrix(marker.pose)
+    size = (marker.scale.x, marker.scale.y, marker.scale.z)
+    problem = obstacle_problem(label, shape, pose, size)
+    if problem:
+        return problem
+    return Obstacle(label, shape, pose, size)
 
 
 def markers_in_view(arrays):

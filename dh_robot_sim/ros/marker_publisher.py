@@ -18,12 +18,17 @@ REFRESH_PERIOD = 1.0
 
 
 class MarkerPublisher:
-    """Publish a RobotScene on ``robot_markers`` of ``node``; ``configuration()`` gives q."""
+    """
+    Publish a RobotScene on ``robot_markers`` of ``node``.
 
-    def __init__(self, node, frame_id, marker_rate, configuration):
+    ``configuration()`` gives q, ``colliding()`` the indices of the bodies drawn red.
+    """
+
+    def __init__(self, node, frame_id, marker_rate, configuration, colliding=frozenset):
         self._node = node
         self._frame_id = frame_id
         self._configuration = configuration
+        self._colliding = colliding
         self.publisher = node.create_publisher(MarkerArray, 'robot_markers', LATCHED,
                                                **quiet_publisher())
         self.scene = None
@@ -75,7 +80,7 @@ class MarkerPublisher:
         Otherwise the cached messages are updated in place; unless ``whole``, the static
         ones are left out.
         """
-        specs = self.scene.markers(self._configuration())
+        specs = self.scene.markers(self._configuration(), self._colliding())
         if rebuild or self.messages is None:
             self.messages = [marker_from_spec(spec, self._frame_id) for spec in specs]
             markers = [delete_all_marker(self._frame_id)] + self.messages

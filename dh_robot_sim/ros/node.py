@@ -21,6 +21,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
+from .collision_monitor import CollisionMonitor, describe_contact
 from .compat import (compat_parameter_overrides, guard_clock, quiet_publisher,
                      quiet_subscription, take_queued)
 from .conversions import stamp_seconds
@@ -33,6 +34,8 @@ from .state_publisher import StatePublisher
 from .tf_publisher import tf_available, TfPublisher
 from .trajectory_action import actions_available, TrajectoryServer
 from .workspace_server import WorkspaceServer
+from ..bodies import BodyModel
+from ..collision import self_collision_free
 from ..commands import CommandRefused, interpret_command, interpret_target
 from ..markers import RobotScene
 from ..motion import Motion, Trajectory, TrajectoryRefused, velocity_limits
@@ -113,7 +116,10 @@ class DhSimNode(Node):
         workspace_pub = self.create_publisher(MarkerArray, 'workspace_markers', LATCHED,
                                               **quiet_publisher())
         self._markers = MarkerPublisher(self, self._frame_id, self._value('marker_rate'),
-                                        lambda: self.q)
+                                        lambda: self.q, lambda: self._collisions.colliding)
+        self._collisions = CollisionMonitor(self, self._frame_id, self._value, self._warn,
+                                            self._markers.moved)
+        self._collision_refresh = None
         self._workspace = WorkspaceServer(self, self._workspace_snapshot, workspace_pub)
         self._command_sub = self.create_subscription(
             JointState, 'joint_commands', self._on_command, COMMAND_QUEUE_DEPTH,
@@ -200,7 +206,18 @@ class DhSimNode(Node):
         if limits is not None:
             self._motion.set_limits(limits)
             self._publish_description()
+        if self._collision_refresh is None and any(
+                p.name in ('collision_check', 'collision_floor') for p in parameters):
+            # the values are the node's once this callback has returned
+            self._collision_refresh = self.create_timer(0.0, self._refresh_collisions)
         return SetParametersResult(successful=True)
+
+    def _refresh_collisions(self):
+        """Check q again under the collision parameters just set."""
+        self.destroy_timer(self._collision_refresh)
+        self._collision_refresh = None
+        self._collisions.refresh()
+        self._publish_state()
 
     def _rclpy_parameter_problem(self, parameter):
         """Return why one of rclpy's own parameters cannot change now, or None."""
@@ -230,27 +247,37 @@ class DhSimNode(Node):
         self._installed_parameters = parameters
         self.q = robot.home.copy()
         self._motion.stop()
+        self._link_radius = float(self._value('link_radius')) or None
         self._publish_description()
         if self._tf is not None:
             self._tf.install(robot, self._frame_id)
+        self._collisions.install(robot, self._link_radius, self.q)
         self._markers.install(RobotScene(robot, show_frames=self._value('show_frames'),
-                                         show_readout=self._value('show_readout')))
+                                         show_readout=self._value('show_readout'),
+                                         link_radius=self._link_radius))
         self._publish_state()
 
     def _publish_description(self):
         """Publish the URDF of the robot, with its joints' speed limits, on robot_description."""
         self._description_pub.publish(String(data=robot_to_urdf(
-            self.robot, root_link=self._frame_id, velocity_limits=self._motion.limits)))
+            self.robot, root_link=self._frame_id, velocity_limits=self._motion.limits,
+            link_radius=self._link_radius)))
 
     def _publish_state(self):
-        """Publish the state at q: pose, joint_states, /tf, and the rest for their readers."""
+        """Publish the state at q: pose, joint_states, /tf, collision_distance."""
         stamp = self._state.publish(self.q)
         if self._tf is not None:
             self._tf.publish(self.q, stamp)
+        self._collisions.publish()
 
-    def _move_to(self, q):
-        """Take configuration ``q`` (inside the limits) and publish the new state."""
+    def _move_to(self, q, distances=None):
+        """
+        Take configuration ``q`` (inside the limits) and publish the new state.
+
+        ``distances``: the collision checks at ``q``, when a protective stop made them.
+        """
         self.q = q
+        self._collisions.observe(q, distances)
         self._markers.moved()
         self._publish_state()
         # The periodic republish is for a robot at rest: while states go out faster than
@@ -261,8 +288,34 @@ class DhSimNode(Node):
         """Take ``q`` (inside the limits) as the new target: at once, or at the speed limits."""
         if self._motion.command(q):
             self._wake_motion()
-        else:
+            return
+        self._go(q)
+
+    def _go(self, q):
+        """
+        Move straight to ``q``, as far as a protective stop allows; return whether stopped.
+
+        A move too long to check at once goes on at the next motion steps.
+        """
+        guarded = self._collisions.guard(self.q, q)
+        if guarded is None:
             self._move_to(q)
+            return False
+        if guarded.blocked is not None:
+            self._protective_stop(guarded.blocked)
+        elif not guarded.complete:
+            self._motion.command(q, paced=True)
+            self._wake_motion()
+        if not np.array_equal(guarded.q, self.q):
+            self._move_to(guarded.q, guarded.distances)
+        return guarded.blocked is not None
+
+    def _protective_stop(self, contact):
+        """Stop before a collision: motion dropped, a goal aborted, the pair named."""
+        self._motion.stop()
+        text = describe_contact(contact)
+        self._trajectories.protective_stop(f'collision: {text} ahead; protective stop')
+        self._warn('protective stop', f'{text} ahead; the robot stops before it')
 
     def _warn(self, kind, detail):
         """
@@ -326,7 +379,8 @@ class DhSimNode(Node):
             self._warn('target_pose refused', refusal)
             return
         result = self.robot.ik(target, q0=self._motion.heading(self.q),
-                               time_budget=IK_TIME_BUDGET)
+                               time_budget=IK_TIME_BUDGET,
+                               accept=self._collisions.acceptor())
         if not result.success:
             self._warn('target_pose unreachable, the robot stays where it is',
                        f'residual {result.position_error:.3g} m, '
@@ -399,7 +453,8 @@ class DhSimNode(Node):
         now = self.now()
         q, done = self._motion.step(self.q, now, self.robot.lower, self.robot.upper)
         if not np.array_equal(q, self.q):
-            self._move_to(q)
+            # a move too long to check at once goes on: the motion has a goal again
+            done = self._go(q) or not self._motion.moving
         last, self._last_step = self._last_step, now
         self._trajectories.step(now, self._motion.period if last is None else now - last)
         if done and self._motion_timer is not None:
@@ -414,8 +469,11 @@ class DhSimNode(Node):
         return _answer(response, True, f'home: {self._describe(self.robot.home)}')
 
     def _on_random(self, request, response):
-        """~/random: move to a configuration drawn uniformly inside the limits."""
-        q = self.robot.random(self._rng)
+        """~/random: move to a configuration drawn uniformly inside the limits, collision-free."""
+        q = self._collisions.free_configuration(self._rng)
+        if q is None:
+            return _answer(response, False, 'random: no collision-free configuration in '
+                           f'{self._collisions.draws()} draws; the robot stays')
         self._take_over('~/random')
         self._command_to(q)
         return _answer(response, True, f'random: {self._describe(q)}')
@@ -442,9 +500,12 @@ class DhSimNode(Node):
         return _answer(response, True, f'set: {detail}')
 
     def _workspace_snapshot(self):
-        """Return what ~/workspace samples: (robot, samples, frame_id, dot size)."""
+        """Return what ~/workspace samples: (robot, samples, frame_id, dot size, keep)."""
+        keep = None
+        if self._value('workspace_collision_free'):
+            keep = self_collision_free(BodyModel(self.robot, self._link_radius))
         return (self.robot, self._value('workspace_samples'), self._frame_id,
-                self._markers.scene.size)
+                self._markers.scene.size, keep)
 
     def _on_save(self, request, response):
         """~/save: write the running robot as a params file; answer with its path."""

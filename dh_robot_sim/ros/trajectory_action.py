@@ -323,6 +323,11 @@ class TrajectoryServer:
             self.active = None
         self._helper.wake()
 
+    def protective_stop(self, why):
+        """Abort the running goal as a stopped JTC does: PATH_TOLERANCE_VIOLATED, ``why``."""
+        if self.active is not None and self._server is not None:
+            self._end(self.active, 'abort', Result.PATH_TOLERANCE_VIOLATED, why)
+
     def take_over(self, what):
         """Abort the running goal: ``what`` (a joint command, ~/home, ...) takes over."""
         if self.active is not None and self._server is not None:

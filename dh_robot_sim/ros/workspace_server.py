@@ -23,7 +23,8 @@ class WorkspaceServer:
     The ~/workspace service of ``node``, served on a thread of its own.
 
     ``snapshot()`` is called on the helper thread and returns what the cloud is made of:
-    (robot, samples, frame_id, dot size); ``publisher`` is the latched workspace_markers.
+    (robot, samples, frame_id, dot size, keep: which configurations count, or None);
+    ``publisher`` is the latched workspace_markers.
     """
 
     def __init__(self, node, snapshot, publisher):
@@ -52,8 +53,9 @@ class WorkspaceServer:
     def _on_workspace(self, request, response):
         """Sample the reachable positions and publish them; answer with the box."""
         generation = self._generation
-        robot, samples, frame_id, size = self._snapshot()
-        workspace = sample_workspace(robot, samples, self._rng, self._helper.stopping.is_set)
+        robot, samples, frame_id, size, keep = self._snapshot()
+        workspace = sample_workspace(robot, samples, self._rng, self._helper.stopping.is_set,
+                                     keep)
         if workspace is None:
             raise HelperStopped()
         collecting = gc.isenabled()

@@ -1,0 +1,198 @@
+"""
+The node's collision checks: obstacles in, collision_distance out, and the protective stop.
+
+Obstacles arrive on ``obstacles`` (visualization_msgs/MarkerArray, reliable and transient
+local): CUBE, SPHERE and CYLINDER markers in frame_id are solids keyed by ns and id, and
+ADD, DELETE and DELETEALL work as in RViz. ``collision_check`` (off, warn, stop) and
+``collision_floor`` are read as they are set. The checks themselves are the core's
+(dh_robot_sim.collision).
+"""
+
+import math
+
+import numpy as np
+from std_msgs.msg import Float64
+from visualization_msgs.msg import Marker, MarkerArray
+
+from .compat import quiet_publisher, quiet_subscription
+from .conversions import obstacle_from_marker
+from .qos import DEFAULT_DEPTH, OBSTACLES
+from ..bodies import BodyModel
+from ..collision import CHECK_BUDGET, CollisionChecker, ObstacleSet, sweep
+from ..parameters import collision_mode
+
+MAX_MARKERS_PER_MESSAGE = 1000  # of one obstacles message; the rest is refused
+MAX_DRAWS = 256  # of ~/random looking for a collision-free configuration
+
+
+def describe_contact(contact):
+    """Return a Contact as words: the pair and its depth or gap (mm)."""
+    if contact.distance < 0.0:
+        return f'{contact.first} and {contact.second}, {1e3 * -contact.distance:.1f} mm deep'
+    return f'{contact.first} and {contact.second}, {1e3 * contact.distance:.1f} mm apart'
+
+
+class CollisionMonitor:
+    """
+    The collision checks of ``node``.
+
+    ``settings(name)`` reads a parameter, ``warn(kind, detail)`` logs a throttled warning,
+    ``changed()`` is called when what is drawn red changes without a move (an obstacle came
+    or went, the floor was switched).
+    """
+
+    def __init__(self, node, frame_id, settings, warn, changed):
+        self._frame_id = frame_id
+        self._settings = settings
+        self._warn = warn
+        self._changed = changed
+        self.obstacles = ObstacleSet()
+        self.robot = None
+        self.checker = None
+        self._model = None
+        self._built_for = None
+        self.colliding = frozenset()
+        self.distances = None  # of each checked pair at the node's q
+        self.distance = math.inf
+        self._publisher = node.create_publisher(Float64, 'collision_distance', DEFAULT_DEPTH,
+                                                **quiet_publisher())
+        self._subscription = node.create_subscription(
+            MarkerArray, 'obstacles', self._on_obstacles, OBSTACLES, **quiet_subscription())
+        self._q = None
+
+    @property
+    def mode(self):
+        """Return collision_check: 'off', 'warn' or 'stop'."""
+        return collision_mode(self._settings('collision_check'))
+
+    def install(self, robot, radius, q):
+        """Check ``robot`` at ``q`` from now on; ``radius`` (m) of its links, 0 = default."""
+        self.robot = robot
+        self._model = BodyModel(robot, radius or None)
+        self._built_for = None
+        self.observe(q)
+
+    def _current_checker(self):
+        """Return the checker for the present floor setting and obstacles."""
+        key = (bool(self._settings('collision_floor')), self.obstacles.version)
+        if key != self._built_for:
+            self.checker = CollisionChecker(self._model, floor=key[0],
+                                            obstacles=self.obstacles.values())
+            self._built_for = key
+        return self.checker
+
+    # ------------------------------------------------------------------ the checks
+    def guard(self, start, end):
+        """
+        Return the Sweep of a move start -> end when a protective stop is on, else None.
+
+        None too when nothing is checked (no pair) or the move is none.
+        """
+        if self.mode != 'stop' or self.robot is None:
+            return None
+        checker = self._current_checker()
+        if not checker.checks_anything:
+            return None
+        before = self.distances if self._q is not None and self._q is start else None
+        return sweep(self.robot, checker, start, end, before)
+
+    def observe(self, q, distances=None):
+        """
+        Take the node's new configuration ``q``; check it unless ``distances`` are known.
+
+        In warn and stop modes a collision is warned of, naming the deepest pair; the
+        colliding bodies are kept for the markers. Return True when they changed.
+        """
+        self._q = q
+        before = self.colliding
+        if self.mode == 'off' or self.robot is None:
+            self.distances, self.distance, self.colliding = None, math.inf, frozenset()
+            return before != self.colliding
+        checker = self._current_checker()
+        if distances is None:
+            distances = checker.distances(self.robot.frames(q))
+        self.distances = distances
+        if not len(distances):
+            self.distance, self.colliding = math.inf, frozenset()
+            return before != self.colliding
+        deepest = int(distances.argmin())
+        self.distance = float(distances[deepest])
+        overlapping = [k for k in range(len(distances)) if distances[k] < 0.0]
+        self.colliding = frozenset(j for k in overlapping for j in checker.pairs[k][2])
+        if overlapping:
+            contact = checker.contact(distances, deepest)
+            count = len(overlapping)
+            self._warn('collision', lambda: describe_contact(contact) + (
+                f' (and {count - 1} more pair(s))' if count > 1 else ''))
+        return before != self.colliding
+
+    def draws(self):
+        """Return how many configurations free_configuration() draws at most."""
+        if self.checker is None:
+            return 1
+        return int(np.clip(CHECK_BUDGET // self._current_checker().cost, 1, MAX_DRAWS))
+
+    def free_configuration(self, rng):
+        """
+        Return a configuration drawn uniformly inside the limits, collision-free unless off.
+
+        None when none of draws() is free.
+        """
+        robot = self.robot
+        if self.mode == 'off' or not self._current_checker().checks_anything:
+            return robot.random(rng)
+        candidates = rng.uniform(robot.lower, robot.upper, size=(self.draws(), robot.dof))
+        free = np.flatnonzero(self.checker.smallest_distances(
+            robot.frames_batch(candidates)) >= 0.0)
+        return candidates[free[0]] if len(free) else None
+
+    def acceptor(self):
+        """Return a test of whether a configuration is collision-free, or None when off."""
+        if self.mode == 'off' or not self._current_checker().checks_anything:
+            return None
+        checker, robot = self.checker, self.robot
+        return lambda q: checker.smallest_distances(robot.frames(q)) >= 0.0
+
+    def publish(self):
+        """Publish collision_distance at the node's q, unless checking is off."""
+        if self.mode != 'off' and self.robot is not None:
+            self._publisher.publish(Float64(data=self.distance))
+
+    def refresh(self):
+        """Check the node's q again (the floor or the mode changed); tell if red changed."""
+        if self._q is not None and self.observe(self._q):
+            self._changed()
+
+    # ------------------------------------------------------------------ obstacles
+    def _on_obstacles(self, message):
+        """Apply a MarkerArray to the obstacles, marker by marker, as RViz does."""
+        markers = message.markers
+        if len(markers) > MAX_MARKERS_PER_MESSAGE:
+            count = len(markers)
+            self._warn('obstacles refused', lambda: (
+                f'{count} markers in one message; the first {MAX_MARKERS_PER_MESSAGE} '
+                'are taken'))
+            markers = markers[:MAX_MARKERS_PER_MESSAGE]
+        refusals = []
+        for marker in markers:
+            key = (marker.ns, marker.id)
+            if marker.action == Marker.DELETEALL:
+                self.obstacles.delete_all()
+            elif marker.action == Marker.DELETE:
+                self.obstacles.delete(key)
+            elif marker.action == Marker.ADD:
+                obstacle = obstacle_from_marker(marker, self._frame_id)
+                problem = obstacle if isinstance(obstacle, str) else self.obstacles.add(
+                    key, obstacle)
+                if problem:
+                    refusals.append(problem)
+            else:
+                refusals.append(f'obstacle {marker.ns[:64]}/{marker.id}: action '
+                                f'{marker.action} is not ADD, DELETE or DELETEALL')
+        if refusals:
+            self._warn('obstacle refused', lambda: refusals[0] + (
+                f' (and {len(refusals) - 1} more)' if len(refusals) > 1 else ''))
+        self.refresh()
+
+
+__all__ = ['CollisionMonitor', 'describe_contact']

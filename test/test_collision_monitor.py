@@ -1,0 +1,242 @@
+"""
+Collisions in a running dh_sim_node: obstacles, collision_distance, warn and the protective stop.
+
+A dh_sim_node process of the Puma 560 over DDS; the expected figures come from the core's
+checker (itself held to coal in test_collision.py) at the configurations the node reports.
+"""
+
+import math
+
+from action_msgs.msg import GoalStatus
+from control_msgs.action import FollowJointTrajectory
+from dh_robot_sim import load_preset
+from dh_robot_sim.bodies import BodyModel
+from dh_robot_sim.collision import CollisionChecker, Obstacle, SPHERE
+from dh_robot_sim.markers import COLLIDING_RED
+import numpy as np
+import pytest
+from rclpy.action import ActionClient
+from rclpy.node import Node
+from ros_harness import LATCHED, Probe, Simulator
+from std_msgs.msg import Float64
+from test_trajectory_action import duration
+from trajectory_msgs.msg import JointTrajectoryPoint
+from visualization_msgs.msg import Marker, MarkerArray
+
+pytestmark = pytest.mark.ros
+
+PUMA = load_preset('puma560')
+# above the Puma's upper arm (along x at z = 0 at home): joint 2 from 0.33 rad runs into it
+SPHERE_AT = (0.4, 0.0, 0.2)
+SPHERE_DIAMETER = 0.1
+RAISED = np.array([0.0, 0.42, 0.0, 0.0, 0.0, 0.0])
+
+
+def sphere_marker(ns='cell', marker_id=4, at=SPHERE_AT, diameter=SPHERE_DIAMETER,
+                  frame_id='world', action=Marker.ADD):
+    marker = Marker(type=Marker.SPHERE, action=action, ns=ns, id=marker_id)
+    marker.header.frame_id = frame_id
+    marker.pose.position.x, marker.pose.position.y, marker.pose.position.z = at
+    marker.pose.orientation.w = 1.0
+    marker.scale.x = marker.scale.y = marker.scale.z = diameter
+    return marker
+
+
+def checker(floor=False, with_sphere=True):
+    """Return the core's checker of what the node is told in these tests."""
+    pose = np.eye(4)
+    pose[:3, 3] = SPHERE_AT
+    obstacles = [Obstacle('cell/4', SPHERE, pose, (SPHERE_DIAMETER,) * 3)] if with_sphere else []
+    return CollisionChecker(BodyModel(PUMA), floor=floor, obstacles=obstacles)
+
+
+def smallest(q, **options):
+    return float(checker(**options).clearance(PUMA.frames(q)).distance)
+
+
+class Cell:
+    """A probe with the obstacles topic, collision_distance and the action client."""
+
+    def __init__(self, context):
+        self.action_node = Node('cell_client', context=context)
+        self.client = ActionClient(self.action_node, FollowJointTrajectory,
+                                   'joint_trajectory_controller/follow_joint_trajectory')
+        self.probe = Probe(context, extra_nodes=[self.action_node])
+        self.distances = []
+        self.probe.node.create_subscription(Float64, 'collision_distance',
+                                            lambda m: self.distances.append(m.data), 10)
+        self.obstacles = self.probe.node.create_publisher(MarkerArray, 'obstacles', LATCHED)
+
+    def publish(self, *markers):
+        self.obstacles.publish(MarkerArray(markers=list(markers)))
+
+    def settle(self, q=None):
+        """Wait for joint_states at ``q`` (or for any), then for a fresh collision_distance."""
+        probe = self.probe
+        assert probe.spin_until(lambda: probe.states and (q is None or np.allclose(
+            probe.states[-1].position, q, rtol=0.0, atol=1e-12)), 10.0)
+        self.distances.clear()
+        assert probe.spin_until(lambda: self.distances, 10.0)
+        return np.array(probe.states[-1].position)
+
+    def close(self):
+        self.probe.close()
+        self.client.destroy()
+        self.action_node.destroy_node()
+
+
+@pytest.fixture(scope='module')
+def puma():
+    simulator = Simulator('-p', 'preset:=puma560', '-p', 'publish_rate:=50.0')
+    yield simulator
+    code, err = simulator.stop()
+    assert code == 0 and 'Traceback' not in err, err[-3000:]
+
+
+@pytest.fixture
+def cell(puma, context):
+    """Yield a Cell: no obstacles, no floor, warn mode, the robot at home."""
+    cell = Cell(context)
+    cell.probe.wait_for_subscriber(timeout=20.0)
+    assert all(r.successful for r in cell.probe.set_parameters(
+        collision_check='warn', collision_floor=False, max_joint_velocity=0.0))
+    cell.publish(Marker(action=Marker.DELETEALL))
+    cell.probe.send([], PUMA.home)
+    cell.settle(PUMA.home)
+    yield cell
+    cell.close()
+
+
+def test_collision_distance_is_the_smallest_signed_distance_at_the_nodes_q(cell):
+    q = cell.settle()
+    assert cell.distances[-1] == pytest.approx(smallest(q, with_sphere=False), abs=1e-12)
+    cell.publish(sphere_marker())
+    cell.probe.spin_until(lambda: cell.distances and cell.distances[-1] == pytest.approx(
+        smallest(q), abs=1e-12))
+    assert cell.distances[-1] == pytest.approx(smallest(q), abs=1e-12)
+    cell.publish(sphere_marker(action=Marker.DELETE))
+    assert cell.probe.spin_until(lambda: cell.distances[-1] == pytest.approx(
+        smallest(q, with_sphere=False), abs=1e-12))
+
+
+def test_in_warn_mode_the_robot_goes_through_and_the_bodies_turn_red(cell, puma):
+    cell.publish(sphere_marker())
+    cell.probe.send([], RAISED)
+    q = cell.settle(RAISED)
+    assert smallest(q) < 0.0 and cell.distances[-1] == pytest.approx(smallest(q), abs=1e-12)
+
+    def red_links():
+        for array in reversed(cell.probe.markers):
+            for marker in array.markers:
+                if marker.ns == 'links' and marker.colors:
+                    return any((c.r, c.g, c.b) == pytest.approx(COLLIDING_RED[:3], abs=1e-6)
+                               for c in marker.colors)
+        return False
+    assert cell.probe.spin_until(red_links, 5.0)
+    assert cell.probe.spin_until(lambda: 'collision: link3 and obstacle cell/4' in
+                                 puma.stderr(), 5.0)
+
+
+def test_a_command_into_an_obstacle_stops_before_it_and_the_pair_is_named(cell, puma):
+    assert cell.probe.set_parameters(collision_check='stop')[0].successful
+    cell.publish(sphere_marker())
+    cell.probe.spin_for(0.3)
+    assert smallest(RAISED) < 0.0  # the target is in the sphere
+    cell.probe.send([], RAISED)
+    cell.probe.spin_for(0.5)
+    q = cell.settle()
+    assert 0.0 < q[1] < RAISED[1]  # on its way, short of the target
+    assert smallest(q) >= 0.0
+    # the next check on the way would have overlapped: it stopped within a link radius
+    ahead = q + (RAISED - q) * (BodyModel(PUMA).radius / PUMA.reach / abs(RAISED[1] - q[1]))
+    assert smallest(ahead) < 0.0 + 2 * BodyModel(PUMA).radius
+    assert 'protective stop: link3 and obstacle cell/4' in puma.stderr()
+
+
+def test_a_robot_in_collision_may_leave_but_not_go_deeper(cell):
+    cell.publish(sphere_marker())
+    cell.probe.send([], RAISED)
+    inside = cell.settle(RAISED)
+    assert smallest(inside) < 0.0
+    assert cell.probe.set_parameters(collision_check='stop')[0].successful
+    deeper = inside + [0.0, 0.02, 0.0, 0.0, 0.0, 0.0]
+    assert smallest(deeper) < smallest(inside)
+    cell.probe.send([], deeper)
+    cell.probe.spin_for(0.5)
+    assert np.allclose(cell.settle(), inside, rtol=0.0, atol=1e-12)  # held
+    cell.probe.send([], PUMA.home)  # out of it, and away
+    cell.settle(PUMA.home)
+
+
+def test_a_goal_through_an_obstacle_is_aborted_as_path_tolerance_violated(cell):
+    assert cell.probe.set_parameters(collision_check='stop')[0].successful
+    cell.publish(sphere_marker())
+    cell.probe.spin_for(0.3)
+    assert cell.client.wait_for_server(timeout_sec=20.0)
+    goal = FollowJointTrajectory.Goal()
+    goal.trajectory.joint_names = list(PUMA.joint_names)
+    goal.trajectory.points = [JointTrajectoryPoint(positions=RAISED.tolist(),
+                                                   time_from_start=duration(1.0))]
+    future = cell.client.send_goal_async(goal)
+    assert cell.probe.spin_until(future.done, 15.0) and future.result().accepted
+    result = future.result().get_result_async()
+    assert cell.probe.spin_until(result.done, 15.0)
+    assert result.result().status == GoalStatus.STATUS_ABORTED
+    answer = result.result().result
+    assert answer.error_code == FollowJointTrajectory.Result.PATH_TOLERANCE_VIOLATED
+    assert 'collision: link3 and obstacle cell/4' in answer.error_string
+    q = cell.settle()
+    assert smallest(q) >= 0.0 and 0.0 < q[1] < RAISED[1]
+
+
+def random_answer(probe):
+    """Call ~/random; return the configuration it answers with."""
+    answer = probe.call('random')
+    assert answer.success, answer.message
+    return np.array([float(text.split('=')[1]) for text in
+                     answer.message.removeprefix('random: ').split(', ')])
+
+
+def test_random_draws_configurations_clear_of_the_obstacles(cell):
+    assert cell.probe.set_parameters(collision_check='stop')[0].successful
+    cell.publish(sphere_marker(diameter=0.6))  # a third of the Puma's reach
+    cell.probe.spin_for(0.3)
+    free = checker(with_sphere=False)
+    for _ in range(5):
+        q = random_answer(cell.probe)
+        pose = np.eye(4)
+        pose[:3, 3] = SPHERE_AT
+        big = CollisionChecker(free.model, obstacles=[Obstacle('cell/4', SPHERE, pose,
+                                                               (0.6,) * 3)])
+        assert big.clearance(PUMA.frames(q)).distance >= 0.0
+
+
+def test_random_draws_configurations_off_the_floor(sim):
+    # the UR5 stands on the floor: its first link, along joint 1, is spared. In a namespace
+    # of its own, apart from the module's Puma.
+    node, probe = sim(namespace='/ur5', preset='ur5', collision_check='stop',
+                      collision_floor=True)
+    floor = CollisionChecker(BodyModel(node.robot), floor=True)
+    for _ in range(5):
+        q = random_answer(probe)
+        assert floor.clearance(node.robot.frames(q)).distance >= 0.0
+
+
+def test_obstacles_that_are_no_solids_are_refused_with_reasons(cell, puma):
+    cell.publish(sphere_marker(diameter=math.nan, marker_id=1),
+                 sphere_marker(frame_id='map', marker_id=2),
+                 sphere_marker(diameter=1e5, marker_id=3))
+    cell.probe.spin_for(0.5)
+    q = cell.settle()
+    assert cell.distances[-1] == pytest.approx(smallest(q, with_sphere=False), abs=1e-12)
+    err = puma.stderr()
+    assert 'obstacle refused: obstacle cell/1: its scale [nan, nan, nan] is not finite' in err
+    assert '(and 2 more)' in err
+
+
+def test_the_collision_parameters_refuse_what_they_cannot_be(cell):
+    for values, reason in (({'collision_check': 'Stop'}, "'off', 'warn' or 'stop'"),
+                           ({'link_radius': 5.0}, 'link_radius must be a number of m'),
+                           ({'link_radius': math.nan}, 'link_radius must be a number of m')):
+        result, = cell.probe.set_parameters(**values)
+        assert not result.successful and reason in result.reason
