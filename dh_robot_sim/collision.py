@@ -11,6 +11,7 @@ one call checks a configuration or a batch of them. Never imports rclpy.
 
 from dataclasses import dataclass
 import math
+import time
 from typing import NamedTuple
 
 import numpy as np
@@ -21,9 +22,13 @@ SMALLEST_OBSTACLE = 1e-4  # m: a thinner scale is refused
 LARGEST_OBSTACLE = 1e3  # m: a larger scale is refused
 MAX_OBSTACLES = 100  # every check costs in proportion; more are refused
 DEEPER = 1e-9  # m: a pair that overlaps more than this further has gone deeper
-CHECK_BUDGET = 20000  # pair checks (a cylinder's weighs CYLINDER_COST) in one sweep
-CYLINDER_COST = 20
-GOLDEN_STEPS = 56  # of golden-section search: the bracket shrinks to 2e-12 of the segment
+# What one sweep may check, in units of a segment pair's check (about 0.25 us here in a
+# batch): a box's costs BOX_COST of them, a cylinder's CYLINDER_COST. About 5 ms.
+CHECK_BUDGET = 20000
+SWEEP_SECONDS = 0.005  # of checking more parts of one move, in one call
+BOX_COST = 12
+CYLINDER_COST = 14
+GOLDEN_STEPS = 32  # of golden-section search: the bracket shrinks to 2e-7 of the segment
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
 
@@ -70,9 +75,11 @@ def segment_box_distance(start, end, half):
 
     The box is centred at the origin of the points' frame, ``half`` its half extents. Apart,
     the exact distance: the squared distance along the segment is piecewise quadratic and
-    convex, so its least value is at a breakpoint or at one piece's stationary point. When
-    the segment enters the box, minus the depth of its deepest point.
+    convex, so its least value is at one piece's stationary point, clipped into the piece.
+    When the segment enters the box, minus the depth of its deepest point.
     """
+    start, end = np.broadcast_arrays(start, end)
+    half = np.broadcast_to(half, start.shape)
     direction = end - start
     with np.errstate(divide='ignore', invalid='ignore'):
         crossings = np.concatenate([(half - start) / direction, (-half - start) / direction],
@@ -80,21 +87,21 @@ def segment_box_distance(start, end, half):
     crossings = np.where(np.isfinite(crossings), np.clip(crossings, 0.0, 1.0), 0.0)
     ends = np.broadcast_to(np.array([0.0, 1.0]), crossings.shape[:-1] + (2,))
     breaks = np.sort(np.concatenate([ends, crossings], axis=-1), axis=-1)  # (..., 8)
-    middles = 0.5 * (breaks[..., 1:] + breaks[..., :-1])  # (..., 7)
-    at_middle = start[..., None, :] + middles[..., None] * direction[..., None, :]
-    active = np.abs(at_middle) > half[..., None, :]
-    signs = np.sign(at_middle)
-    slope = np.where(active, direction[..., None, :], 0.0)
-    stationary = _ratio(-np.sum(slope * (start[..., None, :] - signs * half[..., None, :]),
-                                axis=-1),
-                        np.sum(slope * slope, axis=-1))
-    stationary = np.clip(np.where(np.sum(slope * slope, axis=-1) > 0.0, stationary, middles),
-                         breaks[..., :-1], breaks[..., 1:])
-    candidates = np.concatenate([breaks, stationary], axis=-1)
-    points = start[..., None, :] + candidates[..., None] * direction[..., None, :]
+    low, high = breaks[..., :-1], breaks[..., 1:]  # the pieces, (..., 7)
+    at_middle = start[..., None, :] + (0.5 * (low + high))[..., None] * direction[..., None, :]
+    slope = np.where(np.abs(at_middle) > half[..., None, :], direction[..., None, :], 0.0)
+    offset = start[..., None, :] - np.sign(at_middle) * half[..., None, :]
+    curvature = np.einsum('...i,...i->...', slope, slope)
+    stationary = np.clip(_ratio(-np.einsum('...i,...i->...', slope, offset), curvature),
+                         low, high)
+    points = start[..., None, :] + stationary[..., None] * direction[..., None, :]
     outside = np.maximum(np.abs(points) - half[..., None, :], 0.0)
-    apart = np.sqrt(np.min(np.sum(outside * outside, axis=-1), axis=-1))
-    return np.where(apart > 0.0, apart, -_deepest(start, direction, half))
+    apart = np.sqrt(np.min(np.einsum('...i,...i->...', outside, outside), axis=-1))
+    entered = apart == 0.0
+    if np.any(entered):
+        apart = np.array(apart)
+        apart[entered] = -_deepest(start[entered], direction[entered], half[entered])
+    return apart
 
 
 def _deepest(start, direction, half):
@@ -127,19 +134,54 @@ def segment_cylinder_distance(start, end, radius, half_height):
     Return the signed distance (m) of the segment start-end from a cylinder; arrays (..., 3).
 
     The cylinder's axis is the z axis of the points' frame, centred at its origin. The
-    signed distance of a convex body is convex along the segment; its least value is
-    found by golden-section search over GOLDEN_STEPS steps.
+    signed distance of a convex body is convex along the segment, so its least value is
+    bracketed and the bracket shrunk until it is 2e-7 of the segment long: by golden-section
+    search, or, for a few pairs, where each numpy call costs more than its arithmetic, by
+    GRID_POINTS points at a time. Apart, the distance is smooth (that of a convex body is
+    differentiable outside it), so its error is of the order of the bracket squared.
     """
     direction = end - start
     shape = np.broadcast_shapes(start.shape[:-1], np.shape(radius))
+
+    def at(t):
+        return _cylinder_sdf(start[..., None, :] + t[..., None] * direction[..., None, :],
+                             np.asarray(radius)[..., None], np.asarray(half_height)[..., None])
+
+    ends = at(np.broadcast_to(np.array([0.0, 1.0]), shape + (2,))).min(axis=-1)
+    if int(np.prod(shape)) * GRID_POINTS <= GRID_SIZE:
+        inside = _grid_search(at, shape)
+    else:
+        inside = _golden_search(at, shape)
+    return np.minimum(inside, ends)
+
+
+GRID_POINTS = 16
+GRID_SIZE = 4096  # elements of one evaluation up to which the grid search is taken
+_GRID_ROUNDS = math.ceil(math.log(2e-7) / math.log(2.0 / (GRID_POINTS - 1)))
+
+
+def _grid_search(at, shape):
+    """Return the least value on [0, 1] of convex ``at`` (t of shape + (k,) -> values)."""
+    low, width = np.zeros(shape), np.ones(shape)
+    steps = np.linspace(0.0, 1.0, GRID_POINTS)
+    best = np.full(shape, np.inf)
+    for _ in range(_GRID_ROUNDS):
+        t = low[..., None] + width[..., None] * steps
+        values = at(t)
+        k = np.argmin(values, axis=-1)
+        best = np.minimum(best, np.take_along_axis(values, k[..., None], axis=-1)[..., 0])
+        spacing = width / (GRID_POINTS - 1)
+        low = np.clip(low + (k - 1) * spacing, 0.0, 1.0)
+        width = np.minimum(2.0 * spacing, 1.0 - low)
+    return best
+
+
+def _golden_search(at, shape):
+    """Return the least value on [0, 1] of convex ``at``, by golden-section search."""
     low, high = np.zeros(shape), np.ones(shape)
     inner = high - _GOLDEN * (high - low)
     outer = low + _GOLDEN * (high - low)
-
-    def at(t):
-        return _cylinder_sdf(start + t[..., None] * direction, radius, half_height)
-
-    f_inner, f_outer = at(inner), at(outer)
+    f_inner, f_outer = at(inner[..., None])[..., 0], at(outer[..., None])[..., 0]
     for _ in range(GOLDEN_STEPS):
         left = f_inner < f_outer  # the least value is in [low, outer]
         high = np.where(left, outer, high)
@@ -147,10 +189,9 @@ def segment_cylinder_distance(start, end, radius, half_height):
         inner, outer, f_keep = (np.where(left, high - _GOLDEN * (high - low), outer),
                                 np.where(left, inner, low + _GOLDEN * (high - low)),
                                 np.where(left, f_inner, f_outer))
-        f_new = at(np.where(left, inner, outer))
+        f_new = at(np.where(left, inner, outer)[..., None])[..., 0]
         f_inner, f_outer = np.where(left, f_new, f_keep), np.where(left, f_keep, f_new)
-    ends = np.minimum(at(np.zeros(shape)), at(np.ones(shape)))
-    return np.minimum(np.minimum(f_inner, f_outer), ends)
+    return np.minimum(f_inner, f_outer)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -257,6 +298,11 @@ class Clearance(NamedTuple):
         return {(c.first, c.second): -c.distance for c in self.collisions}
 
 
+def _into(inverses, points):
+    """Return points (n, 3) in the frames of inverses (n, 4, 4), one each."""
+    return np.squeeze(inverses[:, :3, :3] @ points[:, :, None], axis=-1) + inverses[:, :3, 3]
+
+
 class CollisionChecker:
     """
     The bodies of ``model`` (a BodyModel) against each other, the floor and obstacles.
@@ -282,6 +328,9 @@ class CollisionChecker:
                                            for o in self._cylinders]).reshape(-1, 4, 4)
         self._cylinder_radius = np.array([o.size[0] / 2.0 for o in self._cylinders])
         self._cylinder_half = np.array([o.size[2] / 2.0 for o in self._cylinders])
+        # the radius of each solid's bounding sphere, about its centre
+        self._box_reach = np.linalg.norm(self._box_half, axis=-1)
+        self._cylinder_reach = np.hypot(self._cylinder_radius, self._cylinder_half)
         self.pairs = self._pairs()
 
     @property
@@ -300,13 +349,19 @@ class CollisionChecker:
                       for j in range(len(names)) for o in group]
         return pairs
 
-    def distances(self, frames):
+    def distances(self, frames, exact=False):
         """
         Return the signed distance (m) of every checked pair, (..., pairs), in _pairs order.
 
-        ``frames``: robot.frames(q) or a stack of them, (..., dof+1, 4, 4).
+        ``frames``: robot.frames(q) or a stack of them, (..., dof+1, 4, 4). A box or a
+        cylinder farther from a link than the smallest distance found (and than touching),
+        by its bounding sphere, is not measured: its pair gets that lower bound, which
+        changes neither the smallest distance nor any verdict. ``exact``: measure every
+        pair all the same.
         """
         segments = self.model.segments(frames)  # (..., B, 2, 3)
+        if not self.pairs:
+            return np.zeros(segments.shape[:-3] + (0,))
         starts, ends = segments[..., 0, :], segments[..., 1, :]
         radius = self._radius
         parts = []
@@ -322,25 +377,40 @@ class CollisionChecker:
             parts.append((point_segment_distance(self._sphere_centre, starts[..., :, None, :],
                                                  ends[..., :, None, :])
                           - self._sphere_radius - radius).reshape(starts.shape[:-2] + (-1,)))
-        if self._boxes:
-            a, b = self._local(self._box_inverse, starts, ends)
-            parts.append((segment_box_distance(a, b, self._box_half) - radius)
-                         .reshape(starts.shape[:-2] + (-1,)))
-        if self._cylinders:
-            a, b = self._local(self._cylinder_inverse, starts, ends)
-            parts.append((segment_cylinder_distance(a, b, self._cylinder_radius,
-                                                    self._cylinder_half) - radius)
-                         .reshape(starts.shape[:-2] + (-1,)))
-        if not parts:
-            return np.zeros(segments.shape[:-3] + (0,))
+        solids = [(self._box_inverse, self._box_reach, self._box_exact),
+                  (self._cylinder_inverse, self._cylinder_reach, self._cylinder_exact)]
+        centred = [(inverse, reach, measure, point_segment_distance(
+            self._centre(inverse), starts[..., :, None, :], ends[..., :, None, :]) - radius)
+            for inverse, reach, measure in solids if len(inverse)]
+        # every pair's distance is at most its distance to the solid's centre
+        known = [part.min(axis=-1) for part in parts] + [
+            near.reshape(near.shape[:-2] + (-1,)).min(axis=-1) for *_, near in centred]
+        threshold = np.maximum(np.min(known, axis=0), 0.0) if known else None
+        for inverse, reach, measure, near in centred:
+            values = near - reach
+            wanted = np.ones(values.shape, dtype=bool) if exact else (
+                values <= threshold[..., None, None])
+            if np.any(wanted):
+                chosen = np.nonzero(wanted)
+                values[chosen] = measure(inverse[chosen[-1]], starts[chosen[:-1]],
+                                         ends[chosen[:-1]], chosen[-1]) - radius
+            parts.append(values.reshape(starts.shape[:-2] + (-1,)))
         return np.concatenate(parts, axis=-1)
 
     @staticmethod
-    def _local(inverses, starts, ends):
-        """Return segment ends in each obstacle's frame, (..., B, K, 3) each."""
-        rotation, shift = inverses[:, :3, :3], inverses[:, :3, 3]
-        return tuple(np.einsum('kij,...bj->...bki', rotation, points) + shift
-                     for points in (starts, ends))
+    def _centre(inverse):
+        """Return the centres (K, 3) of solids given their inverse poses (K, 4, 4)."""
+        rotation = inverse[:, :3, :3]
+        return -np.squeeze(rotation.transpose(0, 2, 1) @ inverse[:, :3, 3:4], axis=-1)
+
+    def _box_exact(self, inverse, starts, ends, which):
+        a, b = _into(inverse, starts), _into(inverse, ends)
+        return segment_box_distance(a, b, self._box_half[which])
+
+    def _cylinder_exact(self, inverse, starts, ends, which):
+        a, b = _into(inverse, starts), _into(inverse, ends)
+        return segment_cylinder_distance(a, b, self._cylinder_radius[which],
+                                         self._cylinder_half[which])
 
     def clearance(self, frames):
         """Return the Clearance of one configuration, ``frames`` = robot.frames(q)."""
@@ -359,7 +429,8 @@ class CollisionChecker:
     def cost(self):
         """Return what checking one configuration costs, in CHECK_BUDGET units (at least 1)."""
         bodies = len(self.model)
-        return max(1, len(self.pairs) + (CYLINDER_COST - 1) * bodies * len(self._cylinders))
+        return max(1, len(self.pairs) + bodies * ((BOX_COST - 1) * len(self._boxes)
+                                                  + (CYLINDER_COST - 1) * len(self._cylinders)))
 
     def contact(self, distances, index):
         """Return the Contact of pair ``index`` given ``distances`` in _pairs order."""
@@ -445,32 +516,40 @@ class Sweep(NamedTuple):
     distances: np.ndarray
 
 
-def sweep(robot, checker, start, end, before=None):
+def sweep(robot, checker, start, end, before=None, seconds=SWEEP_SECONDS):
     """
     Return the Sweep of the straight move start -> end of ``robot`` under ``checker``.
 
-    Checked at sweep_checks() configurations, of which at most CHECK_BUDGET / cost in one
-    call: a longer move is checked that far, and ``complete`` is False. ``before``: the
-    distances at ``start``, when known.
+    Checked at sweep_checks() configurations, in parts of at most CHECK_BUDGET / cost, for
+    as long as ``seconds`` of wall time after the first part: a longer move is checked that
+    far, and ``complete`` is False. ``before``: the distances at ``start``, when known.
     """
     start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
     if before is None:
         before = checker.distances(robot.frames(start))
     needed = sweep_checks(robot, checker.model.radius, start, end)
-    count = min(needed, max(1, CHECK_BUDGET // checker.cost))
-    fractions = np.arange(1, count + 1) / needed
-    configurations = start + fractions[:, None] * (end - start)
-    if count == needed:
-        configurations[-1] = end
-    distances = checker.distances(robot.frames_batch(configurations))
-    blocked = first_blocked(distances, before)
-    if blocked is None:
-        return Sweep(configurations[-1], None, count == needed, distances[-1])
-    row = distances[blocked]
-    previous = before if blocked == 0 else distances[blocked - 1]
-    culprit = int(np.argmin(np.where((row < 0.0) & (row < previous - DEEPER), row, np.inf)))
-    q = start if blocked == 0 else configurations[blocked - 1]
-    return Sweep(q, checker.contact(row, culprit), False, previous)
+    part = min(needed, max(1, CHECK_BUDGET // checker.cost))
+    deadline = time.perf_counter() + seconds
+    done, reached = 0, start
+    while True:
+        count = min(part, needed - done)
+        fractions = np.arange(done + 1, done + count + 1) / needed
+        configurations = start + fractions[:, None] * (end - start)
+        if done + count == needed:
+            configurations[-1] = end
+        distances = checker.distances(robot.frames_batch(configurations))
+        blocked = first_blocked(distances, before)
+        if blocked is not None:
+            row = distances[blocked]
+            previous = before if blocked == 0 else distances[blocked - 1]
+            culprit = int(np.argmin(np.where((row < 0.0) & (row < previous - DEEPER), row,
+                                             np.inf)))
+            q = reached if blocked == 0 else configurations[blocked - 1]
+            return Sweep(q, checker.contact(row, culprit), False, previous)
+        done += count
+        if done == needed or time.perf_counter() > deadline:
+            return Sweep(configurations[-1], None, done == needed, distances[-1])
+        reached, before = configurations[-1], distances[-1]
 
 
 __all__ = ['BOX', 'CHECK_BUDGET', 'Clearance', 'CollisionChecker', 'Contact', 'CYLINDER',

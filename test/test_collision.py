@@ -132,8 +132,12 @@ def compare(robot, configurations, rng):
     bodies = UrdfBodies(robot, model)
     seen = collided = 0
     for q in configurations:
-        ours = checker.distances(robot.frames(q))
+        ours = checker.distances(robot.frames(q), exact=True)
         theirs = oracle_distances(checker, bodies.posed(q))
+        culled = checker.distances(robot.frames(q))  # far solids by their bounding spheres
+        assert culled.min(initial=math.inf) == ours.min(initial=math.inf)
+        np.testing.assert_array_equal(culled < 0.0, ours < 0.0)
+        assert np.all(culled <= ours + 1e-12)
         decided = np.abs(theirs) > APART
         np.testing.assert_array_equal(ours[decided] < 0.0, theirs[decided] < 0.0,
                                       err_msg=f'verdicts of {robot} at {q.tolist()}')
@@ -298,13 +302,14 @@ def test_a_sweep_stops_at_the_last_free_configuration_before_a_collision(name, s
                   if checker.clearance(robot.frames(q)).distance >= 0.0), None)
     assume(start is not None)  # an obstacle can fill the whole reach
     end = robot.random(rng)
-    result = sweep(robot, checker, start, end)
+    result = sweep(robot, checker, start, end, seconds=math.inf)  # no time limit
     assert checker.clearance(robot.frames(result.q)).distance >= 0.0
     needed = sweep_checks(robot, checker.model.radius, start, end)
     if result.blocked is None:
-        assert result.complete == (needed <= CHECK_BUDGET // checker.cost)
-        if result.complete:
-            np.testing.assert_array_equal(result.q, end)
+        assert result.complete
+        np.testing.assert_array_equal(result.q, end)
+        part = sweep(robot, checker, start, end, seconds=0.0)  # one part only
+        assert part.complete == (needed <= CHECK_BUDGET // checker.cost)
     else:
         # the next configuration checked on the way overlaps, on the pair it names
         ahead = result.q + (end - start) / needed
