@@ -67,6 +67,20 @@ def step_toward(q, target, limits, dt):
     return np.where(np.isinf(reach), target, q + np.clip(target - q, -reach, reach))
 
 
+def trajectory_size_problem(points, joints=None):
+    """
+    Return why ``points`` points of ``joints`` joints are more than a trajectory may have.
+
+    None when they are not; ``joints`` None: the points alone are checked.
+    """
+    if points > MAX_TRAJECTORY_POINTS:
+        return f'{points:,} points, more than the {MAX_TRAJECTORY_POINTS:,} a trajectory may have'
+    if joints is not None and points * max(joints, 1) > MAX_TRAJECTORY_VALUES:
+        return (f'{points:,} points of {joints} joints, more than the '
+                f'{MAX_TRAJECTORY_VALUES:,} values a trajectory may have')
+    return None
+
+
 class Trajectory:
     """
     A validated joint trajectory of some of a robot's joints.
@@ -90,13 +104,10 @@ class Trajectory:
             raise TrajectoryRefused(f"joint(s) named twice: {', '.join(repeated)}")
         if not len(times):
             raise TrajectoryRefused('no points')
-        if len(times) > MAX_TRAJECTORY_POINTS:
-            raise TrajectoryRefused(f'{len(times)} points, more than the '
-                                    f'{MAX_TRAJECTORY_POINTS} a trajectory may have')
         width = len(names)
-        if len(times) * width > MAX_TRAJECTORY_VALUES:
-            raise TrajectoryRefused(f'{len(times):,} points of {width} joints, more than the '
-                                    f'{MAX_TRAJECTORY_VALUES:,} values a trajectory may have')
+        problem = trajectory_size_problem(len(times), width)
+        if problem:
+            raise TrajectoryRefused(problem)
         self.joints = np.array([robot.joint_index[n] for n in names])
         if accelerations is None:
             accelerations = [()] * len(times)
@@ -321,4 +332,4 @@ class Motion:
 
 
 __all__ = ['cubic_hermite', 'Motion', 'quintic_hermite', 'Trajectory', 'TrajectoryRefused',
-           'step_toward', 'velocity_limits']
+           'trajectory_size_problem', 'step_toward', 'velocity_limits']

@@ -224,7 +224,7 @@ def test_a_point_at_time_zero_is_taken_at_once():
 # ---------------------------------------------------------------------- bounds (hostile peers)
 def test_a_trajectory_too_long_too_late_or_too_fast_is_refused():
     many = 2001
-    with pytest.raises(TrajectoryRefused, match='2001 points, more than the 2000'):
+    with pytest.raises(TrajectoryRefused, match='2,001 points, more than the 2,000'):
         Trajectory(puma(), ['joint1'], [0.001 * (k + 1) for k in range(many)],
                    [[0.0]] * many, [[]] * many)
     wide = Robot(['prismatic'] * 100, [0.0] * 100, [0.0] * 100, [0.0] * 100, [0.0] * 100,

@@ -405,7 +405,7 @@ class DhSimNode(Node):
             self._warn('joint_trajectory clamped to the limits', '; '.join(trajectory.clamped))
         start = stamp_seconds(stamp) if stamp.sec or stamp.nanosec else self.now()
         self._take_over(what)
-        self.follow_goal(trajectory, start)
+        self.follow(trajectory, start)
 
     def stop_motion(self, why):
         """Stop a trajectory being followed: ``why`` (a trajectory with no points) is logged."""
@@ -418,7 +418,7 @@ class DhSimNode(Node):
         """Return the time (s) on the node's clock: the motion's, and the stamps'."""
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def follow_goal(self, trajectory, start):
+    def follow(self, trajectory, start):
         """Follow ``trajectory`` from ``start`` (s), its first segment from where q is."""
         self._motion.follow(trajectory, start, self.q)
         self._last_step = None

@@ -28,8 +28,8 @@ from .compat import quiet_publisher, quiet_subscription, take_queued
 from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count
 from .helper import HelperThread
 from .qos import DEFAULT_DEPTH
-from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES,
-                      Trajectory, TrajectoryRefused)
+from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_VALUES, Trajectory,
+                      trajectory_size_problem, TrajectoryRefused)
 from ..tolerances import first_violation, ToleranceRefused, Tolerances
 
 try:
@@ -80,7 +80,7 @@ class TrajectoryServer:
     ``<controller_name>/follow_joint_trajectory`` and ``<controller_name>/controller_state``.
 
     ``node`` provides robot, q, follow_trajectory_arrays(arrays, stamp, what), stop_motion(),
-    follow_goal(trajectory, start), hold(), moving() and following(); ``handoff`` runs work
+    follow(trajectory, start), hold(), moving() and following(); ``handoff`` runs work
     on its thread; ``settings(name)`` gives a parameter; ``log(kind, detail)`` warns.
     """
 
@@ -166,9 +166,9 @@ class TrajectoryServer:
         if points is None:
             self._log('joint_trajectory refused', 'not a JointTrajectory in CDR')
             return None
-        if points > MAX_TRAJECTORY_POINTS:
-            self._log('joint_trajectory refused', f'{points:,} points, more than the '
-                      f'{MAX_TRAJECTORY_POINTS:,} a trajectory may have')
+        problem = trajectory_size_problem(points)
+        if problem:
+            self._log('joint_trajectory refused', problem)
             return None
         message = deserialize_message(serialized, JointTrajectory)
         if not message.points:
@@ -219,19 +219,14 @@ class TrajectoryServer:
     def _unpack(self, request):
         """Return the goal's trajectory arrays, stamp and tolerances, or raise a refusal."""
         trajectory = request.trajectory
-        points = len(trajectory.points)
-        if points > MAX_TRAJECTORY_POINTS:
-            raise TrajectoryRefused(f'{points:,} points, more than the '
-                                    f'{MAX_TRAJECTORY_POINTS:,} a trajectory may have')
-        if points * max(len(trajectory.joint_names), 1) > MAX_TRAJECTORY_VALUES:
-            raise TrajectoryRefused(f'{points:,} points of {len(trajectory.joint_names)} '
-                                    f'joints, more than the {MAX_TRAJECTORY_VALUES:,} values '
-                                    'a trajectory may have')
+        problem = trajectory_size_problem(len(trajectory.points), len(trajectory.joint_names))
+        if problem:
+            raise TrajectoryRefused(problem)
         if request.multi_dof_trajectory.points or request.multi_dof_trajectory.joint_names:
             raise TrajectoryRefused('a multi_dof_trajectory: the robot has no multi-DOF joints')
         if request.component_path_tolerance or request.component_goal_tolerance:
             raise ToleranceRefused('component tolerances: the robot has no multi-DOF joints')
-        if not points:
+        if not trajectory.points:
             raise TrajectoryRefused('no points')
         tolerances = [[(t.name, t.position, t.velocity) for t in given]
                       for given in (request.path_tolerance, request.goal_tolerance)]
@@ -309,7 +304,7 @@ class TrajectoryServer:
         goal.names, goal.trajectory = names, trajectory
         goal.start = stamp_seconds(stamp) if stamp.sec or stamp.nanosec else node.now()
         goal.start_values = node.q[trajectory.joints].copy()
-        node.follow_goal(trajectory, goal.start)
+        node.follow(trajectory, goal.start)
         self.active = goal
 
     def _cancel_on_node(self, goal):
