@@ -470,17 +470,25 @@ def self_collision_free(model):
     return keep
 
 
+def travel_bound(robot, start, end):
+    """
+    Return how far (m) any point of a body may move on the straight path start -> end.
+
+    A revolute joint moves a point at most its distance from the axis, which the reach and
+    the tool offset bound, per rad; a prismatic joint moves it 1 m per m.
+    """
+    lever = robot.reach + float(np.linalg.norm(robot.tool[:3, 3]))
+    return float(np.sum(np.abs(np.subtract(end, start))
+                        * np.where(robot.is_revolute, lever, 1.0)))
+
+
 def sweep_checks(robot, radius, start, end):
     """
     Return how many configurations the straight joint-space path start -> end is checked at.
 
-    Enough that no point of a body moves more than ``radius`` (m) from one to the next: a
-    revolute joint moves a point at most its distance from the axis, which the reach and
-    the tool offset bound, per rad; a prismatic joint moves it 1 m per m.
+    Enough that no point of a body moves more than ``radius`` (m) from one to the next.
     """
-    lever = robot.reach + float(np.linalg.norm(robot.tool[:3, 3]))
-    travel = float(np.sum(np.abs(np.subtract(end, start))
-                          * np.where(robot.is_revolute, lever, 1.0)))
+    travel = travel_bound(robot, start, end)
     if not math.isfinite(travel):
         return 1
     return max(1, math.ceil(travel / radius))
@@ -507,7 +515,8 @@ class Sweep(NamedTuple):
 
     ``q``: the last allowed configuration checked; ``blocked``: the Contact that forbade
     the next one (None when none did); ``complete``: whether ``q`` is the move's end;
-    ``distances``: the signed distances at ``q`` (pairs,).
+    ``distances``: the signed distances at ``q`` (pairs,), or None when the move was far
+    enough from everything not to need them.
     """
 
     q: np.ndarray
@@ -527,6 +536,10 @@ def sweep(robot, checker, start, end, before=None, seconds=SWEEP_SECONDS):
     start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
     if before is None:
         before = checker.distances(robot.frames(start))
+    # Two bodies come closer by at most twice what a point travels: farther apart than that,
+    # nothing on the way can touch, and the end is not even measured (distances None).
+    if len(before) and before.min() > 2.0 * travel_bound(robot, start, end):
+        return Sweep(end, None, True, None)
     needed = sweep_checks(robot, checker.model.radius, start, end)
     part = min(needed, max(1, CHECK_BUDGET // checker.cost))
     deadline = time.perf_counter() + seconds
@@ -556,4 +569,4 @@ __all__ = ['BOX', 'CHECK_BUDGET', 'Clearance', 'CollisionChecker', 'Contact', 'C
            'first_blocked', 'MAX_OBSTACLES', 'Obstacle', 'obstacle_problem', 'ObstacleSet',
            'OBSTACLE_SHAPES', 'point_segment_distance', 'segment_box_distance',
            'segment_cylinder_distance', 'segment_segment_distance', 'self_collision_free',
-           'SPHERE', 'Sweep', 'sweep', 'sweep_checks']
+           'SPHERE', 'Sweep', 'sweep', 'sweep_checks', 'travel_bound']

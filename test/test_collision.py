@@ -17,7 +17,7 @@ from dh_robot_sim.collision import (BOX, CHECK_BUDGET, CollisionChecker, CYLINDE
                                     first_blocked, Obstacle, obstacle_problem,
                                     point_segment_distance, segment_box_distance,
                                     segment_cylinder_distance, segment_segment_distance,
-                                    SPHERE, sweep, sweep_checks)
+                                    SPHERE, sweep, sweep_checks, travel_bound)
 from dh_robot_sim.kinematics import quaternion_to_matrix
 from dh_robot_sim.urdf import robot_to_urdf
 from hypothesis import assume, given, HealthCheck, settings, strategies as st
@@ -309,7 +309,11 @@ def test_a_sweep_stops_at_the_last_free_configuration_before_a_collision(name, s
         assert result.complete
         np.testing.assert_array_equal(result.q, end)
         part = sweep(robot, checker, start, end, seconds=0.0)  # one part only
-        assert part.complete == (needed <= CHECK_BUDGET // checker.cost)
+        far = part.distances is None  # clear of everything by more than it travels
+        assert part.complete == (far or needed <= CHECK_BUDGET // checker.cost)
+        if far:
+            clearance = checker.clearance(robot.frames(start)).distance
+            assert clearance > 2 * travel_bound(robot, start, end)
     else:
         # the next configuration checked on the way overlaps, on the pair it names
         ahead = result.q + (end - start) / needed
@@ -326,3 +330,17 @@ def test_first_blocked_forbids_a_new_or_deeper_overlap_but_not_leaving_one():
     assert first_blocked(path, before) == 2
     assert first_blocked(path[:2], before) is None
     assert first_blocked(np.array([[-0.001, -0.03]]), np.array([0.0, -0.02])) == 0
+
+
+@settings(max_examples=60, deadline=None)
+@given(robots(max_dof=6), st.integers(0, 2 ** 32 - 1), st.floats(1e-4, 1.0))
+def test_no_point_of_a_body_travels_farther_than_the_bound(robot, seed, fraction):
+    rng = np.random.default_rng(seed)
+    model = BodyModel(robot)
+    start = robot.random(rng)
+    end = start + fraction * (robot.random(rng) - start)
+    path = start + np.linspace(0.0, 1.0, 50)[:, None] * (end - start)
+    ends = model.segments(robot.frames_batch(path))
+    if len(model):
+        travelled = np.linalg.norm(ends - ends[0], axis=-1).max()
+        assert travelled <= travel_bound(robot, start, end) * (1.0 + 1e-9) + 1e-12

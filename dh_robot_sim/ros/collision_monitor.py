@@ -59,22 +59,24 @@ class CollisionMonitor:
         self._subscription = node.create_subscription(
             MarkerArray, 'obstacles', self._on_obstacles, OBSTACLES, **quiet_subscription())
         self._q = None
+        self.configure()
 
-    @property
-    def mode(self):
-        """Return collision_check: 'off', 'warn' or 'stop'."""
-        return collision_mode(self._settings('collision_check'))
+    def configure(self):
+        """Take collision_check and collision_floor as they are set now."""
+        self.mode = collision_mode(self._settings('collision_check'))
+        self._floor = bool(self._settings('collision_floor'))
 
     def install(self, robot, radius, q):
         """Check ``robot`` at ``q`` from now on; ``radius`` (m) of its links, 0 = default."""
         self.robot = robot
         self._model = BodyModel(robot, radius or None)
         self._built_for = None
+        self.configure()
         self.observe(q)
 
     def _current_checker(self):
         """Return the checker for the present floor setting and obstacles."""
-        key = (bool(self._settings('collision_floor')), self.obstacles.version)
+        key = (self._floor, self.obstacles.version)
         if key != self._built_for:
             self.checker = CollisionChecker(self._model, floor=key[0],
                                             obstacles=self.obstacles.values())

@@ -216,6 +216,7 @@ class DhSimNode(Node):
         """Check q again under the collision parameters just set."""
         self.destroy_timer(self._collision_refresh)
         self._collision_refresh = None
+        self._collisions.configure()
         self._collisions.refresh()
         self._publish_state()
 
@@ -263,11 +264,17 @@ class DhSimNode(Node):
             self.robot, root_link=self._frame_id, velocity_limits=self._motion.limits,
             link_radius=self._link_radius)))
 
-    def _publish_state(self):
-        """Publish the state at q: pose, joint_states, /tf, collision_distance."""
+    def _publish_state(self, observe=False, distances=None):
+        """
+        Publish the state at q: pose, joint_states, /tf, collision_distance.
+
+        ``observe``: q is new, so it is checked for collisions (``distances``: already).
+        """
         stamp = self._state.publish(self.q)
         if self._tf is not None:
             self._tf.publish(self.q, stamp)
+        if observe:
+            self._collisions.observe(self.q, distances)
         self._collisions.publish()
 
     def _move_to(self, q, distances=None):
@@ -277,9 +284,9 @@ class DhSimNode(Node):
         ``distances``: the collision checks at ``q``, when a protective stop made them.
         """
         self.q = q
-        self._collisions.observe(q, distances)
         self._markers.moved()
-        self._publish_state()
+        # The state first, then the check of what it is in: a collision never delays it.
+        self._publish_state(observe=True, distances=distances)
         # The periodic republish is for a robot at rest: while states go out faster than
         # publish_rate, it waits.
         self._state_timer.reset()
