@@ -13,8 +13,9 @@ against the longest gap in a quiet window of the same length, same run (the base
   caps, one of 10,000 points, and 10 goals at once 20 times a second; a joint_commands of
   8 MB; get_parameters and describe_parameters of 100,000 names, list_parameters of 100,000
   prefixes; set_parameters_atomically naming preset 3,000 times, and 100 times (the cap);
-  preset:= an 875 kB file, and a 32 kB one (the cap); a /parameter_events flood at 200 Hz
-  naming the node's theta, beside 3 panels;
+  preset:= an 875 kB file, and a 32 kB one (the cap); obstacles messages of 1,500 cubes
+  and of 200 (the cap), and collision_check stop with the 100 held; a /parameter_events
+  flood at 200 Hz naming the node's theta, beside 3 panels;
 - ~/set of the largest robot (100 joints), from the Puma 560;
 - ~/workspace at its cap (200,000 samples) of that 100-joint arm, and ~/set during it;
 - target_pose out of reach of the 100-joint arm (IK spends its whole budget);
@@ -25,6 +26,7 @@ second, and get_parameters of 100,000 names back to back: the time to exit, and 
 Goal: every gap at most about 50 ms; every exit within 1 s, code 0.
 """
 
+import math
 import os
 import signal
 import sys
@@ -41,6 +43,7 @@ from dh_robot_sim.parameters import MAX_WORKSPACE_SAMPLES, robot_to_parameters
 from dh_robot_sim.presets import MAX_FILE_BYTES, write_parameters_file
 from dh_robot_sim.robot import MAX_JOINTS
 from dh_robot_sim.ros.parameter_server import MAX_REQUEST_NAMES
+from dh_robot_sim.ros.qos import OBSTACLES
 from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import ParameterEvent
 from rcl_interfaces.srv import (DescribeParameters, GetParameters, ListParameters,
@@ -51,6 +54,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from visualization_msgs.msg import Marker, MarkerArray
 
 COMMAND_RATE = 100.0
 QUIET = 1.0  # s of the baseline window
@@ -91,6 +95,7 @@ class Watcher(harness.Driver):
                                             'set_parameters_atomically'))}
         self.commands = self.node.create_publisher(JointState, 'joint_commands', 10)
         self.events = self.node.create_publisher(ParameterEvent, '/parameter_events', 100)
+        self.obstacles = self.node.create_publisher(MarkerArray, 'obstacles', OBSTACLES)
         self.triggers = {name: self.node.create_client(Trigger, f'dh_sim_node/{name}')
                          for name in ('set', 'workspace')}
         self.follow = ActionClient(self.node, FollowJointTrajectory,
@@ -218,6 +223,22 @@ def flooded_panels(watcher, count=3):
     return panels
 
 
+def obstacle_ring(count):
+    """Return ``count`` 10 cm cubes on rings 1.0 to 1.3 m around the Puma, clear of its reach."""
+    markers = []
+    for k in range(count):
+        angle, ring = 2.0 * math.pi * (k % 50) / 50, k // 50
+        marker = Marker(type=Marker.CUBE, action=Marker.ADD, ns='ring', id=k)
+        marker.header.frame_id = 'world'
+        marker.pose.position.x = (1.0 + 0.15 * (ring % 3)) * math.cos(angle)
+        marker.pose.position.y = (1.0 + 0.15 * (ring % 3)) * math.sin(angle)
+        marker.pose.position.z = 0.2 * (ring // 3)
+        marker.pose.orientation.w = 1.0
+        marker.scale.x = marker.scale.y = marker.scale.z = 0.1
+        markers.append(marker)
+    return MarkerArray(markers=markers)
+
+
 def puma_operations(watcher, folder):
     """Yield (name, gap s, seconds taken) of each heavy operation on the Puma 560."""
     puma = puma560()
@@ -262,6 +283,17 @@ def puma_operations(watcher, folder):
         yield (f'preset:= a file of {label}', *watcher.watch(*request(
             watcher, SetParametersAtomically, SetParametersAtomically.Request(
                 parameters=[Parameter('preset', value=path).to_parameter_msg()]))))
+    for count, what in ((1500, 'refused unread: past 48 kB'), (200, 'the cap; 100 held')):
+        ring = obstacle_ring(count)
+        yield (f'obstacles: {count:,} cubes in one message ({what})',
+               *watcher.watch(lambda: watcher.obstacles.publish(ring), window()))
+    watcher.call(watcher.parameters, SetParameters.Request(parameters=[
+        Parameter('collision_check', value='stop').to_parameter_msg()]))
+    yield ('collision_check stop, 100 cubes around the Puma, for 3 s',
+           *watcher.watch(lambda: None, window(3.0)))
+    watcher.obstacles.publish(MarkerArray(markers=[Marker(action=Marker.DELETEALL)]))
+    watcher.call(watcher.parameters, SetParameters.Request(parameters=[
+        Parameter('collision_check', value='warn').to_parameter_msg()]))
     panels = flooded_panels(watcher)
     try:
         theta = Parameter('theta', value=[0.0] * puma.dof).to_parameter_msg()

@@ -21,6 +21,7 @@ OBSTACLE_SHAPES = (BOX, SPHERE, CYLINDER)
 SMALLEST_OBSTACLE = 1e-4  # m: a thinner scale is refused
 LARGEST_OBSTACLE = 1e3  # m: a larger scale is refused
 MAX_OBSTACLES = 100  # every check costs in proportion; more are refused
+SLICE_ELEMENTS = 450  # numpy keeps the interpreter's lock through loops of up to 500
 DEEPER = 1e-9  # m: a pair that overlaps more than this further has gone deeper
 # What one sweep may check, in units of a segment pair's check (about 0.25 us here in a
 # batch): a box's costs BOX_COST of them, a cylinder's CYLINDER_COST. About 5 ms.
@@ -248,9 +249,13 @@ class ObstacleSet:
         """Return the obstacles, in the order they were first added."""
         return list(self._held.values())
 
+    def full_for(self, key):
+        """Return whether adding ``key`` would be refused: it is new and the set is full."""
+        return key not in self._held and len(self._held) >= MAX_OBSTACLES
+
     def add(self, key, obstacle):
         """Add or replace the obstacle ``key``; return why it cannot be held, or None."""
-        if key not in self._held and len(self._held) >= MAX_OBSTACLES:
+        if self.full_for(key):
             return (f'obstacle {obstacle.label}: {MAX_OBSTACLES} obstacles are held, the most; '
                     'delete some first')
         self._held[key] = obstacle
@@ -367,9 +372,14 @@ class CollisionChecker:
         parts = []
         j, k = self.model.self_pairs.T
         if len(j):
-            parts.append(segment_segment_distance(starts[..., j, :], ends[..., j, :],
-                                                  starts[..., k, :], ends[..., k, :])
-                         - 2.0 * radius)
+            # In slices that numpy runs through without letting the interpreter's lock go:
+            # each time it does, a helper busy in Python (a dense ~/workspace) may keep it up
+            # to the switch interval, and a 2 ms check of 4,851 pairs took 230 ms beside one.
+            rows = max(16, SLICE_ELEMENTS // (3 * int(np.prod(starts.shape[:-2], dtype=int))))
+            parts.append(np.concatenate([segment_segment_distance(
+                starts[..., j[at:at + rows], :], ends[..., j[at:at + rows], :],
+                starts[..., k[at:at + rows], :], ends[..., k[at:at + rows], :]) - 2.0 * radius
+                for at in range(0, len(j), rows)], axis=-1))
         if self.floor and len(self.model.floor_bodies):
             lifted = self.model.floor_bodies
             parts.append(np.minimum(starts[..., lifted, 2], ends[..., lifted, 2]) - radius)

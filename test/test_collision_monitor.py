@@ -6,18 +6,22 @@ checker (itself held to coal in test_collision.py) at the configurations the nod
 """
 
 import math
+import os
+import signal
+import subprocess
+import sys
 
 from action_msgs.msg import GoalStatus
 from control_msgs.action import FollowJointTrajectory
 from dh_robot_sim import load_preset
 from dh_robot_sim.bodies import BodyModel
-from dh_robot_sim.collision import CollisionChecker, Obstacle, SPHERE
+from dh_robot_sim.collision import BOX, CollisionChecker, Obstacle, SPHERE
 from dh_robot_sim.markers import COLLIDING_RED
 import numpy as np
 import pytest
 from rclpy.action import ActionClient
 from rclpy.node import Node
-from ros_harness import LATCHED, Probe, Simulator
+from ros_harness import end_with_parent, LATCHED, Probe, Simulator
 from std_msgs.msg import Float64
 from test_trajectory_action import duration
 from trajectory_msgs.msg import JointTrajectoryPoint
@@ -70,6 +74,12 @@ class Cell:
     def publish(self, *markers):
         self.obstacles.publish(MarkerArray(markers=list(markers)))
 
+    def add_sphere(self):
+        """Publish the sphere; wait until collision_distance at home counts it."""
+        self.publish(sphere_marker())
+        assert self.probe.spin_until(lambda: self.distances and self.distances[-1] ==
+                                     pytest.approx(smallest(PUMA.home), abs=1e-12), 10.0)
+
     def settle(self, q=None):
         """Wait for joint_states at ``q`` (or for any), then for a fresh collision_distance."""
         probe = self.probe
@@ -120,7 +130,7 @@ def test_collision_distance_is_the_smallest_signed_distance_at_the_nodes_q(cell)
 
 
 def test_in_warn_mode_the_robot_goes_through_and_the_bodies_turn_red(cell, puma):
-    cell.publish(sphere_marker())
+    cell.add_sphere()
     cell.probe.send([], RAISED)
     q = cell.settle(RAISED)
     assert smallest(q) < 0.0 and cell.distances[-1] == pytest.approx(smallest(q), abs=1e-12)
@@ -139,8 +149,7 @@ def test_in_warn_mode_the_robot_goes_through_and_the_bodies_turn_red(cell, puma)
 
 def test_a_command_into_an_obstacle_stops_before_it_and_the_pair_is_named(cell, puma):
     assert cell.probe.set_parameters(collision_check='stop')[0].successful
-    cell.publish(sphere_marker())
-    cell.probe.spin_for(0.3)
+    cell.add_sphere()
     assert smallest(RAISED) < 0.0  # the target is in the sphere
     cell.probe.send([], RAISED)
     cell.probe.spin_for(0.5)
@@ -154,7 +163,7 @@ def test_a_command_into_an_obstacle_stops_before_it_and_the_pair_is_named(cell, 
 
 
 def test_a_robot_in_collision_may_leave_but_not_go_deeper(cell):
-    cell.publish(sphere_marker())
+    cell.add_sphere()
     cell.probe.send([], RAISED)
     inside = cell.settle(RAISED)
     assert smallest(inside) < 0.0
@@ -170,8 +179,7 @@ def test_a_robot_in_collision_may_leave_but_not_go_deeper(cell):
 
 def test_a_goal_through_an_obstacle_is_aborted_as_path_tolerance_violated(cell):
     assert cell.probe.set_parameters(collision_check='stop')[0].successful
-    cell.publish(sphere_marker())
-    cell.probe.spin_for(0.3)
+    cell.add_sphere()
     assert cell.client.wait_for_server(timeout_sec=20.0)
     goal = FollowJointTrajectory.Goal()
     goal.trajectory.joint_names = list(PUMA.joint_names)
@@ -240,3 +248,33 @@ def test_the_collision_parameters_refuse_what_they_cannot_be(cell):
                            ({'link_radius': math.nan}, 'link_radius must be a number of m')):
         result, = cell.probe.set_parameters(**values)
         assert not result.successful and reason in result.reason
+
+
+def readme_cell_block():
+    """Return the README's python block that publishes a cell."""
+    with open(os.path.join(os.path.dirname(__file__), '..', 'README.md'),
+              encoding='utf-8') as stream:
+        text = stream.read()
+    section = text[text.index('### Bodies and collisions'):]
+    return section[section.index('```python\n') + 10:section.index('```\n', section.index(
+        '```python\n') + 10)]
+
+
+def test_the_readmes_cell_runs_as_written_and_the_node_takes_its_box(cell, tmp_path):
+    script = tmp_path / 'cell.py'
+    script.write_text(readme_cell_block())
+    pose = np.eye(4)
+    pose[:3, 3] = (0.4, 0.0, 0.2)
+    boxed = CollisionChecker(BodyModel(PUMA), obstacles=[Obstacle('cell/4', BOX, pose,
+                                                                  (0.1, 0.1, 0.1))])
+    expected = boxed.clearance(PUMA.frames(PUMA.home)).distance
+    assert expected < smallest(PUMA.home, with_sphere=False)  # the box is the nearest
+    process = subprocess.Popen([sys.executable, str(script)], stderr=subprocess.PIPE,
+                               text=True, preexec_fn=end_with_parent)
+    try:
+        assert cell.probe.spin_until(lambda: cell.distances and cell.distances[-1] ==
+                                     pytest.approx(expected, abs=1e-12), 20.0)
+    finally:
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=15.0)
+    assert process.returncode == 0 and 'Traceback' not in err, err

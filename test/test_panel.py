@@ -473,8 +473,12 @@ def test_obstacles_are_drawn_and_the_links_in_one_turn_red(session):
 
     def go(q):
         probe.send(PUMA.joint_names, q)
-        assert probe.spin_until(lambda: probe.states and np.allclose(
-            probe.states[-1].position, q, rtol=0.0, atol=1e-12))
+        assert probe.spin_until(lambda: probe.states and len(probe.states[-1].position) == 6
+                                and np.allclose(probe.states[-1].position, q, rtol=0.0,
+                                                atol=1e-12))
+    # the Puma again, whatever the tests before made of the table
+    assert probe.set_parameters(preset='puma560')[0].successful
+    assert probe.spin_until(lambda: False, 0.5) or probe.call('set').success
     go(PUMA.home)
     close_notices(page)
 

@@ -9,8 +9,10 @@ ADD, DELETE and DELETEALL work as in RViz. ``collision_check`` (off, warn, stop)
 """
 
 import math
+import time
 
 import numpy as np
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -18,11 +20,17 @@ from .compat import quiet_publisher, quiet_subscription
 from .conversions import obstacle_from_marker
 from .qos import DEFAULT_DEPTH, OBSTACLES
 from ..bodies import BodyModel
-from ..collision import CHECK_BUDGET, CollisionChecker, ObstacleSet, sweep
+from ..collision import CHECK_BUDGET, CollisionChecker, MAX_OBSTACLES, ObstacleSet, sweep
 from ..parameters import collision_mode
 
-MAX_MARKERS_PER_MESSAGE = 1000  # of one obstacles message; the rest is refused
+MAX_OBSTACLE_BYTES = 48 * 1024  # of one obstacles message: about 200 solids
 MAX_DRAWS = 256  # of ~/random looking for a collision-free configuration
+# A check costing this much (CHECK_BUDGET units; about 0.5 ms, the 4,851 self pairs of a
+# 100-joint arm are 2.5 times that) is made at most once a CHECK_PERIOD while the robot
+# moves. Its numpy lets the interpreter's lock go a few dozen times, and a helper busy in
+# Python (a dense ~/workspace) then kept the command path waiting up to 90 ms.
+EXPENSIVE = 2000
+CHECK_PERIOD = 0.05  # s
 
 
 def describe_contact(contact):
@@ -56,9 +64,13 @@ class CollisionMonitor:
         self.distance = math.inf
         self._publisher = node.create_publisher(Float64, 'collision_distance', DEFAULT_DEPTH,
                                                 **quiet_publisher())
+        # raw: a message past MAX_OBSTACLE_BYTES is refused before rclpy unpacks it, which
+        # costs about 60 us a marker
         self._subscription = node.create_subscription(
-            MarkerArray, 'obstacles', self._on_obstacles, OBSTACLES, **quiet_subscription())
-        self._q = None
+            MarkerArray, 'obstacles', self._on_obstacles, OBSTACLES, raw=True,
+            **quiet_subscription())
+        self._q = self._latest = None  # the configuration checked last, and the node's
+        self._checked_at = -math.inf
         self.configure()
 
     def configure(self):
@@ -72,6 +84,7 @@ class CollisionMonitor:
         self._model = BodyModel(robot, radius or None)
         self._built_for = None
         self.configure()
+        self._checked_at = -math.inf
         self.observe(q)
 
     def _current_checker(self):
@@ -105,23 +118,27 @@ class CollisionMonitor:
         In warn and stop modes a collision is warned of, naming the deepest pair; the
         colliding bodies are kept for the markers. Return True when they changed.
         """
-        self._q = q
+        self._latest = q
         before = self.colliding
         if self.mode == 'off' or self.robot is None:
+            self._q = q
             self.distances, self.distance, self.colliding = None, math.inf, frozenset()
             return before != self.colliding
         checker = self._current_checker()
         if distances is None:
+            if checker.cost >= EXPENSIVE and time.monotonic() - self._checked_at < CHECK_PERIOD:
+                return False  # publish() checks the latest q once the period is over
             distances = checker.distances(self.robot.frames(q))
+        self._q, self._checked_at = q, time.monotonic()
         self.distances = distances
         if not len(distances):
             self.distance, self.colliding = math.inf, frozenset()
             return before != self.colliding
         deepest = int(distances.argmin())
         self.distance = float(distances[deepest])
-        overlapping = [k for k in range(len(distances)) if distances[k] < 0.0]
-        self.colliding = frozenset(j for k in overlapping for j in checker.pairs[k][2])
-        if overlapping:
+        overlapping = np.flatnonzero(distances < 0.0)
+        self.colliding = frozenset(int(j) for k in overlapping for j in checker.pairs[k][2])
+        if len(overlapping):
             contact = checker.contact(distances, deepest)
             count = len(overlapping)
             self._warn('collision', lambda: describe_contact(contact) + (
@@ -156,25 +173,35 @@ class CollisionMonitor:
         return lambda q: checker.smallest_distances(robot.frames(q)) >= 0.0
 
     def publish(self):
-        """Publish collision_distance at the node's q, unless checking is off."""
-        if self.mode != 'off' and self.robot is not None:
-            self._publisher.publish(Float64(data=self.distance))
+        """
+        Publish collision_distance, unless checking is off.
+
+        A check put off (see observe) is made first once its period is over; until then the
+        figure is that of the last configuration checked.
+        """
+        if self.mode == 'off' or self.robot is None:
+            return
+        if self._latest is not self._q and time.monotonic() - self._checked_at >= CHECK_PERIOD:
+            if self.observe(self._latest):
+                self._changed()
+        self._publisher.publish(Float64(data=self.distance))
 
     def refresh(self):
         """Check the node's q again (the floor or the mode changed); tell if red changed."""
-        if self._q is not None and self.observe(self._q):
+        self._checked_at = -math.inf
+        if self._latest is not None and self.observe(self._latest):
             self._changed()
 
     # ------------------------------------------------------------------ obstacles
-    def _on_obstacles(self, message):
+    def _on_obstacles(self, serialized):
         """Apply a MarkerArray to the obstacles, marker by marker, as RViz does."""
-        markers = message.markers
-        if len(markers) > MAX_MARKERS_PER_MESSAGE:
-            count = len(markers)
+        if len(serialized) > MAX_OBSTACLE_BYTES:
+            size = len(serialized)
             self._warn('obstacles refused', lambda: (
-                f'{count} markers in one message; the first {MAX_MARKERS_PER_MESSAGE} '
-                'are taken'))
-            markers = markers[:MAX_MARKERS_PER_MESSAGE]
+                f'a message of {size:,} bytes, more than the {MAX_OBSTACLE_BYTES:,} '
+                f'(about {MAX_OBSTACLE_BYTES // 232} solids) one may have'))
+            return
+        markers = deserialize_message(serialized, MarkerArray).markers
         refusals = []
         for marker in markers:
             key = (marker.ns, marker.id)
@@ -182,6 +209,9 @@ class CollisionMonitor:
                 self.obstacles.delete_all()
             elif marker.action == Marker.DELETE:
                 self.obstacles.delete(key)
+            elif marker.action == Marker.ADD and self.obstacles.full_for(key):
+                refusals.append(f'obstacle {marker.ns[:64]}/{marker.id}: {MAX_OBSTACLES} '
+                                'obstacles are held, the most; delete some first')
             elif marker.action == Marker.ADD:
                 obstacle = obstacle_from_marker(marker, self._frame_id)
                 problem = obstacle if isinstance(obstacle, str) else self.obstacles.add(
