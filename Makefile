@@ -63,7 +63,7 @@ run: build
 		--port $(PORT)
 
 # Figures (printed, never asserted): see the README's Performance table.
-BENCHMARKS := fk ik latency throughput markers stall panel controller
+BENCHMARKS := fk ik latency throughput markers stall panel controller collision
 # Checks that pass or fail: the long versions here, the short ones in CI (make checks).
 CHECKS := soak many restart
 
