@@ -18,6 +18,7 @@ URDF link (``link<k>``) of their frame. Never imports rclpy.
 """
 
 from dataclasses import dataclass
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -121,14 +122,20 @@ class Shape(NamedTuple):
 
 def _frame_along(start, end):
     """Return the 4x4 frame at the midpoint of start-end whose z runs from start to end."""
-    axis = (end - start) / np.linalg.norm(end - start)
-    helper = np.eye(3)[int(np.argmin(np.abs(axis)))]
-    x = np.cross(helper, axis)
-    x /= np.linalg.norm(x)
-    frame = np.eye(4)
-    frame[:3, :3] = np.column_stack([x, np.cross(axis, x), axis])
-    frame[:3, 3] = (start + end) / 2.0
-    return frame
+    (x0, y0, z0), (x1, y1, z1) = start.tolist(), end.tolist()
+    length = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
+    a = ((x1 - x0) / length, (y1 - y0) / length, (z1 - z0) / length)
+    # x: the axis least along the segment, crossed with it and made unit
+    least = min(range(3), key=lambda i: abs(a[i]))
+    h = tuple(1.0 if i == least else 0.0 for i in range(3))
+    x = (h[1] * a[2] - h[2] * a[1], h[2] * a[0] - h[0] * a[2], h[0] * a[1] - h[1] * a[0])
+    norm = math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2)
+    x = (x[0] / norm, x[1] / norm, x[2] / norm)
+    y = (a[1] * x[2] - a[2] * x[1], a[2] * x[0] - a[0] * x[2], a[0] * x[1] - a[1] * x[0])
+    return np.array([[x[0], y[0], a[0], (x0 + x1) / 2.0],
+                     [x[1], y[1], a[1], (y0 + y1) / 2.0],
+                     [x[2], y[2], a[2], (z0 + z1) / 2.0],
+                     [0.0, 0.0, 0.0, 1.0]])
 
 
 def _at(point):
@@ -188,9 +195,9 @@ class BodyModel:
         self.frames = np.array([capsule.frame for capsule in self.capsules], dtype=int)
         self.starts = np.array([capsule.start for capsule in self.capsules]).reshape(count, 3)
         self.ends = np.array([capsule.end for capsule in self.capsules]).reshape(count, 3)
-        pairs = [(j, k) for j in range(count) for k in range(j + 2, count)
-                 if abs(self.frames[k] - self.frames[j]) >= 2]
-        self.self_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
+        j, k = np.triu_indices(count, 2)
+        apart = np.abs(self.frames[k] - self.frames[j]) >= 2
+        self.self_pairs = np.stack([j[apart], k[apart]], axis=1).reshape(-1, 2)
         self.floor_bodies = np.flatnonzero(self.frames != 0)
 
     def __len__(self):

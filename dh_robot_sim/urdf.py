@@ -24,10 +24,17 @@ from .markers import LINK_GREY, PRISMATIC_ORANGE, REVOLUTE_BLUE
 from .robot import STANDARD
 
 
+_IDENTITY_RPY = '0.0 0.0 0.0'
+
+
 def _origin(transform):
     """Return the URDF <origin> element of a 4x4 transform (xyz in m, rpy in rad)."""
-    xyz = ' '.join(repr(float(v)) for v in transform[:3, 3])
-    rpy = ' '.join(repr(float(v)) for v in matrix_to_rpy(transform[:3, :3]))
+    xyz = ' '.join(map(repr, transform[:3, 3].tolist()))
+    rotation = transform[:3, :3]
+    if (rotation == np.eye(3)).all():  # the spheres and joints of the links
+        rpy = _IDENTITY_RPY
+    else:
+        rpy = ' '.join(map(repr, np.asarray(matrix_to_rpy(rotation), dtype=float).tolist()))
     return f'<origin xyz="{xyz}" rpy="{rpy}"/>'
 
 
@@ -151,15 +158,16 @@ def urdf_velocities(limits, dof):
     return np.where(np.isfinite(limits) & (limits > 0.0), limits, URDF_VELOCITY)
 
 
-def link_shapes(robot, link_radius=None):
+def link_shapes(robot, link_radius=None, capsules=None):
     """
     Return {URDF link: ([(Shape, material)] visuals, [Shape] collisions)} of ``robot``.
 
-    The collisions are the link capsules of bodies.BodyModel (``link_radius`` in m, the
-    markers' radius when None); the visuals are those and each joint's cylinder or cube.
+    The collisions are the link capsules of bodies.BodyModel (``capsules``, or those of
+    ``link_radius`` in m, the markers' radius when None); the visuals are those and each
+    joint's cylinder or cube.
     """
     shapes = {}
-    for capsule in link_capsules(robot, link_radius):
+    for capsule in link_capsules(robot, link_radius) if capsules is None else capsules:
         visuals, collisions = shapes.setdefault(capsule.name, ([], []))
         parts = capsule_shapes(capsule)
         visuals += [(shape, 'link_grey') for shape in parts]
@@ -171,18 +179,18 @@ def link_shapes(robot, link_radius=None):
 
 
 def robot_to_urdf(robot, name='dh_robot', root_link='world', velocity_limits=None,
-                  link_radius=None):
+                  link_radius=None, capsules=None):
     """
     Return the URDF (XML text) of ``robot``, rooted at ``root_link``.
 
     The joints are urdf_joints(robot, root_link), so the URDF pose of ``tool`` at joint
     positions q equals robot.fk(q). Each moving joint's <limit> holds the table's limits,
     ``velocity_limits`` (rad/s or m/s, per joint; URDF_VELOCITY where none) and URDF_EFFORT.
-    The links hold link_shapes(robot, link_radius): capsules as <collision> and <visual>,
-    the joints' drawings as <visual>.
+    The links hold link_shapes(robot, link_radius, capsules): capsules as <collision> and
+    <visual>, the joints' drawings as <visual>.
     """
     velocities = urdf_velocities(velocity_limits, robot.dof)
-    shapes = link_shapes(robot, link_radius)
+    shapes = link_shapes(robot, link_radius, capsules)
     used = {material for visuals, _ in shapes.values() for _, material in visuals}
     materials = [f'  <material name="{material}"><color rgba="{" ".join(map(repr, rgba))}"/>'
                  '</material>' for material, rgba in MATERIALS if material in used]

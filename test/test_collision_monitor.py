@@ -17,6 +17,8 @@ from dh_robot_sim import load_preset
 from dh_robot_sim.bodies import BodyModel
 from dh_robot_sim.collision import BOX, CollisionChecker, Obstacle, SPHERE
 from dh_robot_sim.markers import COLLIDING_RED
+from dh_robot_sim.ros.conversions import fill_pose
+from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
 from rclpy.action import ActionClient
@@ -24,7 +26,7 @@ from rclpy.node import Node
 from ros_harness import end_with_parent, LATCHED, Probe, Simulator
 from std_msgs.msg import Float64
 from test_trajectory_action import duration
-from trajectory_msgs.msg import JointTrajectoryPoint
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
 pytestmark = pytest.mark.ros
@@ -278,3 +280,37 @@ def test_the_readmes_cell_runs_as_written_and_the_node_takes_its_box(cell, tmp_p
         process.send_signal(signal.SIGINT)
         _, err = process.communicate(timeout=15.0)
     assert process.returncode == 0 and 'Traceback' not in err, err
+
+
+def test_a_trajectory_and_a_target_pose_into_an_obstacle_stop_before_it(cell):
+    assert cell.probe.set_parameters(collision_check='stop')[0].successful
+    cell.add_sphere()
+    trajectory = JointTrajectory(joint_names=list(PUMA.joint_names))
+    trajectory.points = [JointTrajectoryPoint(positions=RAISED.tolist(),
+                                              time_from_start=duration(0.5))]
+    cell.probe.trajectories.publish(trajectory)
+    cell.probe.spin_for(1.0)
+    q = cell.settle()
+    assert smallest(q) >= 0.0 and 0.0 < q[1] < RAISED[1]
+    cell.probe.send([], PUMA.home)
+    cell.settle(PUMA.home)
+    target = PoseStamped()
+    target.header.frame_id = 'world'
+    fill_pose(target.pose, PUMA.fk(RAISED))
+    cell.probe.targets.publish(target)
+    cell.probe.spin_for(1.0)
+    q = cell.settle()
+    assert not np.array_equal(q, PUMA.home) and smallest(q) >= 0.0
+
+
+def test_the_workspace_can_leave_out_the_samples_in_which_the_robot_meets_itself(sim):
+    # three links of 1 m in a plane: folded back, the third lies on the first
+    node, probe = sim(namespace='/folded', joint_types=['revolute'] * 3, theta=[0.0] * 3,
+                      d=[0.0] * 3, a=[1.0] * 3, alpha=[0.0] * 3, joint_min=[-3.1] * 3,
+                      joint_max=[3.1] * 3, workspace_samples=4000,
+                      workspace_collision_free=True)
+    answer = probe.call('workspace', timeout=30.0)
+    kept = int(answer.message.split()[1])
+    assert answer.success and 0 < kept < 4000, answer.message
+    assert probe.set_parameters(workspace_collision_free=False)[0].successful
+    assert probe.call('workspace', timeout=30.0).message.startswith('workspace: 4000 samples')

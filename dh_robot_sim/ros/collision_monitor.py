@@ -19,7 +19,6 @@ from visualization_msgs.msg import Marker, MarkerArray
 from .compat import quiet_publisher, quiet_subscription
 from .conversions import obstacle_from_marker
 from .qos import DEFAULT_DEPTH, OBSTACLES
-from ..bodies import BodyModel
 from ..collision import CHECK_BUDGET, CollisionChecker, MAX_OBSTACLES, ObstacleSet, sweep
 from ..parameters import collision_mode
 
@@ -78,10 +77,10 @@ class CollisionMonitor:
         self.mode = collision_mode(self._settings('collision_check'))
         self._floor = bool(self._settings('collision_floor'))
 
-    def install(self, robot, radius, q):
-        """Check ``robot`` at ``q`` from now on; ``radius`` (m) of its links, 0 = default."""
-        self.robot = robot
-        self._model = BodyModel(robot, radius or None)
+    def install(self, model, q):
+        """Check the robot of ``model`` (a BodyModel) at ``q`` from now on."""
+        self.robot = model.robot
+        self._model = model
         self._built_for = None
         self.configure()
         self._checked_at = -math.inf

@@ -249,20 +249,21 @@ class DhSimNode(Node):
         self.q = robot.home.copy()
         self._motion.stop()
         self._link_radius = float(self._value('link_radius')) or None
+        self._bodies = BodyModel(robot, self._link_radius)  # for markers, URDF and checks
         self._publish_description()
         if self._tf is not None:
             self._tf.install(robot, self._frame_id)
-        self._collisions.install(robot, self._link_radius, self.q)
+        self._collisions.install(self._bodies, self.q)
         self._markers.install(RobotScene(robot, show_frames=self._value('show_frames'),
                                          show_readout=self._value('show_readout'),
-                                         link_radius=self._link_radius))
+                                         bodies=self._bodies))
         self._publish_state()
 
     def _publish_description(self):
         """Publish the URDF of the robot, with its joints' speed limits, on robot_description."""
         self._description_pub.publish(String(data=robot_to_urdf(
             self.robot, root_link=self._frame_id, velocity_limits=self._motion.limits,
-            link_radius=self._link_radius)))
+            capsules=self._bodies.capsules)))
 
     def _publish_state(self, observe=False, distances=None):
         """
@@ -510,7 +511,7 @@ class DhSimNode(Node):
         """Return what ~/workspace samples: (robot, samples, frame_id, dot size, keep)."""
         keep = None
         if self._value('workspace_collision_free'):
-            keep = self_collision_free(BodyModel(self.robot, self._link_radius))
+            keep = self_collision_free(self._bodies)
         return (self.robot, self._value('workspace_samples'), self._frame_id,
                 self._markers.scene.size, keep)
 
