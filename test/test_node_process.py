@@ -151,6 +151,8 @@ def test_commands_flow_during_a_dense_workspace_and_sigterm_ends_it_exit_0(
     try:
         probe.wait_for_subscriber(timeout=20.0)
         sampling = probe.call_async('workspace', timeout=20.0)
+        # the cloud is made in a process of its own
+        assert probe.spin_until(lambda: workspace_workers(simulator.process.pid), 20.0)
         # the densest cloud of the largest arm takes seconds; the commands do not wait for it
         for position in (0.1, 0.2, 0.3):
             state = probe.command_and_wait(['joint1'], [position])
@@ -158,9 +160,26 @@ def test_commands_flow_during_a_dense_workspace_and_sigterm_ends_it_exit_0(
         assert not sampling.done()
     finally:
         probe.close()
+    workers = workspace_workers(simulator.process.pid)
+    assert len(workers) == 1
     code, err = simulator.stop(signal.SIGTERM)
     assert code == 0, err
     assert 'Traceback' not in err and 'Error' not in err, err[-3000:]
+    assert not any(os.path.exists(f'/proc/{pid}') for pid in workers)
+
+
+def workspace_workers(node_pid):
+    """Return the pids of the ~/workspace worker processes of the node of ``node_pid``."""
+    found = []
+    for entry in os.listdir('/proc'):
+        try:
+            with open(f'/proc/{entry}/cmdline', 'rb') as cmdline:
+                argv = cmdline.read().split(b'\0')
+        except OSError:  # not a process, or one gone meanwhile
+            continue
+        if any(b'workspace_worker' in arg for arg in argv) and str(node_pid).encode() in argv:
+            found.append(int(entry))
+    return found
 
 
 def test_sim_time_from_start_up_refuses_a_negative_or_backward_clock(simulators, context):

@@ -57,6 +57,13 @@ def transform_message(transform):
     return message
 
 
+def answer_trigger(response, success, message):
+    """Fill a std_srvs/Trigger response; return it."""
+    response.success = success
+    response.message = message
+    return response
+
+
 def stamp_seconds(stamp):
     """Return a builtin_interfaces/Time (or Duration) as seconds (float)."""
     return stamp.sec + 1e-9 * stamp.nanosec
@@ -221,7 +228,7 @@ def trajectory_arrays(message):
             [list(p.accelerations) for p in points])
 
 
-__all__ = ['delete_all_marker', 'fill_pose', 'MARKER_KIND_NAMES', 'MARKER_TYPES',
+__all__ = ['answer_trigger', 'delete_all_marker', 'fill_pose', 'MARKER_KIND_NAMES', 'MARKER_TYPES',
            'marker_from_spec', 'markers_in_view', 'matrix_to_pose', 'pose_to_matrix',
            'spec_from_marker', 'stamp_seconds', 'trajectory_arrays', 'trajectory_point_count',
            'transform_message',

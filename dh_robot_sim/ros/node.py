@@ -24,7 +24,7 @@ from visualization_msgs.msg import MarkerArray
 from .collision_monitor import CollisionMonitor, describe_contact
 from .compat import (compat_parameter_overrides, guard_clock, quiet_publisher,
                      quiet_subscription, take_queued)
-from .conversions import stamp_seconds
+from .conversions import answer_trigger, stamp_seconds
 from .helper import Handoff
 from .lifecycle import init_or_report, run_node, shortened, StartupError
 from .marker_publisher import MarkerPublisher
@@ -35,7 +35,6 @@ from .tf_publisher import tf_available, TfPublisher
 from .trajectory_action import actions_available, TrajectoryServer
 from .workspace_server import WorkspaceServer
 from ..bodies import BodyModel
-from ..collision import self_collision_free
 from ..commands import CommandRefused, interpret_command, interpret_target
 from ..markers import RobotScene
 from ..motion import Motion, Trajectory, TrajectoryRefused, velocity_limits
@@ -474,17 +473,17 @@ class DhSimNode(Node):
         """~/home: move to the home configuration."""
         self._take_over('~/home')
         self._command_to(self.robot.home.copy())
-        return _answer(response, True, f'home: {self._describe(self.robot.home)}')
+        return answer_trigger(response, True, f'home: {self._describe(self.robot.home)}')
 
     def _on_random(self, request, response):
         """~/random: move to a configuration drawn uniformly inside the limits, collision-free."""
         q = self._collisions.free_configuration(self._rng)
         if q is None:
-            return _answer(response, False, 'random: no collision-free configuration in '
-                           f'{self._collisions.draws()} draws; the robot stays')
+            return answer_trigger(response, False, 'random: no collision-free configuration '
+                                  f'in {self._collisions.draws()} draws; the robot stays')
         self._take_over('~/random')
         self._command_to(q)
-        return _answer(response, True, f'random: {self._describe(q)}')
+        return answer_trigger(response, True, f'random: {self._describe(q)}')
 
     def _on_set(self, request, response):
         """~/set, the seed's Set button: build the robot from the parameters and go home."""
@@ -499,21 +498,18 @@ class DhSimNode(Node):
         except ValueError as error:
             kind = 'set refused, the running robot is unchanged'
             self._warn(kind, error)
-            return _answer(response, False, shortened(f'{kind}: {error}'))
+            return answer_trigger(response, False, shortened(f'{kind}: {error}'))
         self._take_over('~/set')
         self._motion.set_limits(limits)
         self._install(robot, parameters)
         detail = f'{robot!r}, home {self._describe(self.q)}'
         self._info('set', detail)
-        return _answer(response, True, f'set: {detail}')
+        return answer_trigger(response, True, f'set: {detail}')
 
     def _workspace_snapshot(self):
-        """Return what ~/workspace samples: (robot, samples, frame_id, dot size, keep)."""
-        keep = None
-        if self._value('workspace_collision_free'):
-            keep = self_collision_free(self._bodies)
-        return (self.robot, self._value('workspace_samples'), self._frame_id,
-                self._markers.scene.size, keep)
+        """Return what ~/workspace samples: (bodies, samples, frame_id, dot size, free only)."""
+        return (self._bodies, self._value('workspace_samples'), self._frame_id,
+                self._markers.scene.size, bool(self._value('workspace_collision_free')))
 
     def _on_save(self, request, response):
         """~/save: write the running robot as a params file; answer with its path."""
@@ -526,9 +522,9 @@ class DhSimNode(Node):
         except (ValueError, OSError) as error:
             kind = 'save refused' if isinstance(error, ValueError) else 'save failed'
             self._warn(kind, error)
-            return _answer(response, False, shortened(f'{kind}: {error}'))
+            return answer_trigger(response, False, shortened(f'{kind}: {error}'))
         self._info('saved', f'{self.robot!r} to {written}')
-        return _answer(response, True, written)
+        return answer_trigger(response, True, written)
 
     def destroy_node(self):
         """Stop the trajectory, ~/workspace and parameter threads, then destroy the node."""
@@ -541,13 +537,6 @@ class DhSimNode(Node):
     def _describe(self, q):
         """Return ``name=value`` pairs of a configuration (rad / m), 6 significant digits."""
         return ', '.join(f'{name}={value:.6g}' for name, value in zip(self.robot.joint_names, q))
-
-
-def _answer(response, success, message):
-    """Fill a std_srvs/Trigger response; return it."""
-    response.success = success
-    response.message = message
-    return response
 
 
 def main(args=None):

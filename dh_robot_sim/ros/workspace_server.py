@@ -1,21 +1,20 @@
 """
-~/workspace on a thread of its own, so that sampling a dense cloud never holds the commands.
+~/workspace on a thread of its own, its cloud made in a process of its own.
 
 The service lives on a helper node (see ``helper``) under the simulator's name:
-<namespace>/dh_sim_node/workspace. The cloud is sampled in slices, between which a stop
-is honoured, and published on the simulator's latched workspace_markers. A robot
-installed meanwhile discards the cloud; installing one never waits for the sampling.
+<namespace>/dh_sim_node/workspace. The cloud is sampled, checked and serialised by the
+worker process (see ``workspace_worker``), so that the commands never wait for it, and
+published on the simulator's latched workspace_markers. A robot installed meanwhile
+discards the cloud; installing one never waits for the sampling.
 """
-
-import gc
 
 import numpy as np
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from .conversions import delete_all_marker, marker_from_spec
+from .conversions import answer_trigger, delete_all_marker
 from .helper import HelperStopped, HelperThread
-from ..workspace import sample_workspace, workspace_spec
+from .workspace_worker import WorkerEnded, WorkspaceWorker
 
 
 class WorkspaceServer:
@@ -23,8 +22,8 @@ class WorkspaceServer:
     The ~/workspace service of ``node``, served on a thread of its own.
 
     ``snapshot()`` is called on the helper thread and returns what the cloud is made of:
-    (robot, samples, frame_id, dot size, keep: which configurations count, or None);
-    ``publisher`` is the latched workspace_markers.
+    (bodies: the robot's BodyModel, samples, frame_id, dot size, whether only configurations
+    free of self-collision count); ``publisher`` is the latched workspace_markers.
     """
 
     def __init__(self, node, snapshot, publisher):
@@ -35,6 +34,7 @@ class WorkspaceServer:
         # waited on, by the helper's, so a ~/set never waits behind a cloud being published.
         self._generation = 0
         self._shown = False
+        self._worker = WorkspaceWorker()
         self._helper = HelperThread(node, 'workspace')
         self._helper.node.create_service(
             Trigger, f'{node.get_fully_qualified_name()}/workspace', self._on_workspace)
@@ -53,46 +53,40 @@ class WorkspaceServer:
     def _on_workspace(self, request, response):
         """Sample the reachable positions and publish them; answer with the box."""
         generation = self._generation
-        robot, samples, frame_id, size, keep = self._snapshot()
-        workspace = sample_workspace(robot, samples, self._rng, self._helper.stopping.is_set,
-                                     keep)
-        if workspace is None:
-            raise HelperStopped()
-        collecting = gc.isenabled()
-        # The message is two objects per sample; a collection among them would pause every
-        # thread, the command path too, for as long as it scans them.
-        gc.disable()
+        bodies, samples, frame_id, size, collision_free = self._snapshot()
+        stamp = self._helper.node.get_clock().now().to_msg()
         try:
-            published = self._publish(workspace, size, frame_id, generation)
-        finally:
-            if collecting:
-                gc.enable()
-        if not published:
-            response.success = False
-            response.message = ('workspace discarded: another robot was set while it was '
-                                'sampled; call again')
-            return response
-        response.success = True
-        response.message = f'workspace: {workspace.describe()}'
-        return response
-
-    def _publish(self, workspace, size, frame_id, generation):
-        """Publish the cloud, unless the robot changed since ``generation``; return whether."""
-        marker = marker_from_spec(workspace_spec(workspace, size), frame_id)
-        marker.header.stamp = self._helper.node.get_clock().now().to_msg()
+            description, cloud = self._worker.cloud(
+                bodies, samples, int(self._rng.integers(2 ** 63)), size, frame_id, stamp,
+                collision_free)
+        except WorkerEnded:
+            if self._helper.stopping.is_set():
+                raise HelperStopped()
+            return answer_trigger(response, False, 'workspace failed: its worker process '
+                                  'ended (out of memory?); call again')
+        except RuntimeError as error:
+            return answer_trigger(response, False, f'workspace failed: {error}')
         if self._helper.stopping.is_set():
             raise HelperStopped()
+        if not self._publish(cloud, frame_id, generation):
+            return answer_trigger(response, False, 'workspace discarded: another robot was '
+                                  'set while it was sampled; call again')
+        return answer_trigger(response, True, f'workspace: {description}')
+
+    def _publish(self, cloud, frame_id, generation):
+        """Publish the cloud, unless the robot changed since ``generation``; return whether."""
         if generation != self._generation:
             return False
         # Shown first, so that a clear() from here on deletes it; and checked again after,
         # for a clear() that came between the check above and the publish.
         self._shown = True
-        self._publisher.publish(MarkerArray(markers=[delete_all_marker(frame_id), marker]))
+        self._publisher.publish(cloud)
         if generation != self._generation:
             self._publisher.publish(MarkerArray(markers=[delete_all_marker(frame_id)]))
             return False
         return True
 
     def destroy(self):
-        """Stop the thread and destroy the helper node; return False if the thread lives on."""
+        """End the worker, stop the thread and destroy the helper node; False if it lives on."""
+        self._worker.stop()
         return self._helper.stop()
