@@ -1,8 +1,8 @@
-"""The helper thread's hand-off to a node's thread: work runs there, once, or not at all."""
+"""Work handed to a node's thread: from a helper, once or not at all; or later, once a kind."""
 
 import threading
 
-from dh_robot_sim.ros.helper import Handoff
+from dh_robot_sim.ros.helper import Handoff, Later
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -49,3 +49,25 @@ def test_work_not_begun_in_time_never_runs(node):
     for _ in range(5):
         executor.spin_once(timeout_sec=0.05)
     assert ran == [3]
+
+
+def test_later_work_runs_once_a_kind_one_a_turn_with_the_state_it_finds(node):
+    made, executor = node
+    later = Later(made)
+    state = {'value': 1}
+    ran = []
+    later.run('description', lambda: ran.append(('description', state['value'])))
+    later.run('markers', lambda: ran.append(('markers', state['value'])))
+    later.run('description', lambda: ran.append(('second description', state['value'])))
+    assert ran == []  # not inside the callback that asked
+    state['value'] = 2
+    executor.spin_once(timeout_sec=1.0)
+    assert ran == [('description', 2)]  # one a turn: a command may come between
+    executor.spin_once(timeout_sec=1.0)
+    assert ran == [('description', 2), ('markers', 2)]
+    for _ in range(3):
+        executor.spin_once(timeout_sec=0.05)
+    assert len(ran) == 2 and list(made.timers) == []  # nothing due: no timer left spinning
+    later.run('description', lambda: ran.append(('again', state['value'])))
+    executor.spin_once(timeout_sec=1.0)
+    assert ran[-1] == ('again', 2)

@@ -403,11 +403,15 @@ def test_unwatched_markers_are_not_republished_and_a_late_joiner_gets_them_curre
     executor.add_node(node)
     late = None
     try:
+        deadline = time.monotonic() + 2.0
+        while not published and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        assert len(published) == 1  # the robot's markers, latched once installed
         node._on_command(JointState(name=['joint1'], position=[0.7]))
         deadline = time.monotonic() + 2.5
         while time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
-        assert published == []  # nothing each second for no one
+        assert len(published) == 1  # nothing each second for no one
         late = Probe(context, extra_nodes=[node])
         assert late.spin_until(lambda: any(m.ns == 'room' and m.action == Marker.ADD
                                            for a in late.markers[1:] for m in a.markers),
@@ -454,6 +458,20 @@ def test_workspace_service_publishes_the_latched_cloud_and_its_box(sim, context)
     assert probe.call('set').success
     assert probe.spin_until(lambda: len(probe.workspaces[-1].markers) == 1)
     assert probe.workspaces[-1].markers[0].action == Marker.DELETEALL
+
+
+def test_destroying_the_node_ends_its_workspace_worker(context):
+    node = DhSimNode(context=context, parameter_overrides=[
+        Parameter('preset', value='scara'), Parameter('workspace_samples', value=100)])
+    probe = Probe(context, extra_nodes=[node])
+    try:
+        assert probe.call('workspace').success
+        pid = node._workspace._worker._process.pid
+        assert os.path.exists(f'/proc/{pid}')
+    finally:
+        probe.close()
+        node.destroy_node()
+    assert not os.path.exists(f'/proc/{pid}')  # killed and reaped
 
 
 def test_a_cloud_sampled_for_the_robot_set_away_meanwhile_is_discarded(sim):

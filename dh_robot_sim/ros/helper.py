@@ -76,6 +76,35 @@ class HelperThread:
         return True
 
 
+class Later:
+    """
+    Work for ``node``'s own thread once the callback asking for it has returned.
+
+    Each kind of work is due once however often it is asked for, and one runs per executor
+    turn, so the commands go on between two heavy ones (a 100-joint robot's URDF, then its
+    markers). Work reads the node's state when it runs, not when it was asked for.
+    """
+
+    def __init__(self, node):
+        self._node = node
+        self._due = {}  # kind: work, in the order first asked for
+        self._timer = None
+
+    def run(self, kind, work):
+        """Run ``work()`` soon, unless work of ``kind`` is already due (that one runs)."""
+        self._due.setdefault(kind, work)
+        if self._timer is None:
+            self._timer = self._node.create_timer(0.0, self._run_one)
+
+    def _run_one(self):
+        kind = next(iter(self._due))
+        work = self._due.pop(kind)
+        if not self._due:
+            self._node.destroy_timer(self._timer)
+            self._timer = None
+        work()
+
+
 def helpers_alive():
     """
     Return True if a helper's thread still runs: one busy past STOP_JOIN, or never stopped.
@@ -136,5 +165,5 @@ class Handoff:
             work()
 
 
-__all__ = ['Handoff', 'helpers_alive', 'HelperStopped', 'HelperThread', 'STOP_JOIN',
+__all__ = ['Handoff', 'helpers_alive', 'HelperStopped', 'HelperThread', 'Later', 'STOP_JOIN',
            'STOP_WAIT']

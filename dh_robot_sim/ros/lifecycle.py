@@ -51,9 +51,6 @@ def spin_until_shutdown(node):
         ENDING.set()
 
 
-SWITCH_INTERVAL = 0.0005  # s
-
-
 def run_node(program, make_node, started=None, stopped=None):
     """
     Spin the node ``make_node()`` builds until Ctrl-C or SIGTERM; return the exit code.
@@ -71,11 +68,6 @@ def run_node(program, make_node, started=None, stopped=None):
         # What start-up made lives as long as the program: the collector's full passes,
         # which a burst of message objects sets off, need not look at it again.
         gc.freeze()
-        # A helper thread busy in Python (a dense ~/workspace) keeps the interpreter's lock
-        # up to the switch interval each time the command path's numpy lets it go; 5 ms by
-        # default, so a few hundred such hand-overs in one check of a large robot made a
-        # 200 ms gap. At 0.5 ms the helpers are a little slower and the command path holds.
-        sys.setswitchinterval(SWITCH_INTERVAL)
         spin_until_shutdown(node)
     except StartupError as error:
         get_logger(program).error(str(error))

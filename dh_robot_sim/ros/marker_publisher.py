@@ -44,12 +44,11 @@ class MarkerPublisher:
         return self.publisher.get_subscription_count() > 0
 
     def install(self, scene):
-        """Draw ``scene`` from now on: a DELETEALL and every marker, at once."""
+        """Draw ``scene`` from now on: a DELETEALL and every marker, at the next tick."""
         self.scene = scene
         self.messages = None
-        self._dirty = False
-        self._whole_due = False
-        self.publish(rebuild=True)
+        self._whole_due = True
+        self._timer.reset()
 
     def moved(self):
         """Note that the robot moved: the markers that move go out at the next tick."""
@@ -69,19 +68,19 @@ class MarkerPublisher:
     def _on_timer(self):
         """Publish what moved (or everything, when due), at most marker_rate; else sleep."""
         if self._dirty or self._whole_due:
-            self.publish(rebuild=False, whole=self._whole_due)
+            self.publish(whole=self._whole_due)
         else:
             self._timer.cancel()
 
-    def publish(self, rebuild, whole=True):
+    def publish(self, whole=True):
         """
-        Publish robot_markers for the current q: on ``rebuild`` a DELETEALL and new messages.
+        Publish robot_markers for the current q: after install(), a DELETEALL and new messages.
 
         Otherwise the cached messages are updated in place; unless ``whole``, the static
         ones are left out.
         """
         specs = self.scene.markers(self._configuration(), self._colliding())
-        if rebuild or self.messages is None:
+        if self.messages is None:
             self.messages = [marker_from_spec(spec, self._frame_id) for spec in specs]
             markers = [delete_all_marker(self._frame_id)] + self.messages
             whole = True

@@ -25,7 +25,7 @@ from .collision_monitor import CollisionMonitor, describe_contact
 from .compat import (compat_parameter_overrides, guard_clock, quiet_publisher,
                      quiet_subscription, take_queued)
 from .conversions import answer_trigger, stamp_seconds
-from .helper import Handoff
+from .helper import Handoff, Later
 from .lifecycle import init_or_report, run_node, shortened, StartupError
 from .marker_publisher import MarkerPublisher
 from .parameter_server import ParameterServer
@@ -46,6 +46,13 @@ from ..urdf import robot_to_urdf, root_link_problem
 NODE_NAME = 'dh_sim_node'
 WARN_PERIOD = 1.0
 IK_TIME_BUDGET = 0.04  # s of CPU time searching for a target_pose, so commands keep flowing
+# A helper thread busy in Python (a goal of 10,000 points) keeps the interpreter's lock up
+# to the switch interval each time the command path's numpy lets it go; 5 ms by default,
+# so a few hundred such hand-overs in one check of a large robot made a 200 ms gap. At
+# 0.5 ms the helpers are a little slower and the command path holds. The node's only: in
+# the panel, viser's server is read and written from two threads, and a faster switch made
+# a race between them likelier.
+SWITCH_INTERVAL = 0.0005  # s
 
 
 class DhSimNode(Node):
@@ -87,7 +94,7 @@ class DhSimNode(Node):
         self._motion_timer = None
         self._last_step = None
         self._pending_preset = None
-        self._preset_timer = None
+        self._later = Later(self)
         self._frame_id = self._value('frame_id')
 
         self._state = StatePublisher(self, self._frame_id)
@@ -118,7 +125,6 @@ class DhSimNode(Node):
                                         lambda: self.q, lambda: self._collisions.colliding)
         self._collisions = CollisionMonitor(self, self._frame_id, self._value, self._warn,
                                             self._markers.moved)
-        self._collision_refresh = None
         self._workspace = WorkspaceServer(self, self._workspace_snapshot, workspace_pub)
         self._command_sub = self.create_subscription(
             JointState, 'joint_commands', self._on_command, COMMAND_QUEUE_DEPTH,
@@ -198,23 +204,19 @@ class DhSimNode(Node):
         except ValueError as error:
             return SetParametersResult(successful=False, reason=shortened(str(error)))
         if preset is not None:
-            # The table is filled once this callback has returned, from a timer.
+            # The table is filled once this callback has returned.
             self._pending_preset = preset
-            if self._preset_timer is None:
-                self._preset_timer = self.create_timer(0.0, self._apply_pending_preset)
+            self._later.run('preset', self._apply_pending_preset)
         if limits is not None:
             self._motion.set_limits(limits)
-            self._publish_description()
-        if self._collision_refresh is None and any(
-                p.name in ('collision_check', 'collision_floor') for p in parameters):
+            self._later.run('description', self._publish_description)
+        if any(p.name in ('collision_check', 'collision_floor') for p in parameters):
             # the values are the node's once this callback has returned
-            self._collision_refresh = self.create_timer(0.0, self._refresh_collisions)
+            self._later.run('collisions', self._refresh_collisions)
         return SetParametersResult(successful=True)
 
     def _refresh_collisions(self):
         """Check q again under the collision parameters just set."""
-        self.destroy_timer(self._collision_refresh)
-        self._collision_refresh = None
         self._collisions.configure()
         self._collisions.refresh()
         self._publish_state()
@@ -231,9 +233,6 @@ class DhSimNode(Node):
 
     def _apply_pending_preset(self):
         """Fill the table from the preset set last, if one is waiting."""
-        if self._preset_timer is not None:
-            self.destroy_timer(self._preset_timer)
-            self._preset_timer = None
         values, self._pending_preset = self._pending_preset, None
         if values is not None:
             self._fill_table(values)
@@ -249,7 +248,9 @@ class DhSimNode(Node):
         self._motion.stop()
         self._link_radius = float(self._value('link_radius')) or None
         self._bodies = BodyModel(robot, self._link_radius)  # for markers, URDF and checks
-        self._publish_description()
+        # Each of the URDF and the markers of 100 joints is 12 ms of Python: they go out
+        # from turns of their own, after this state.
+        self._later.run('description', self._publish_description)
         if self._tf is not None:
             self._tf.install(robot, self._frame_id)
         self._collisions.install(self._bodies, self.q)
@@ -543,6 +544,7 @@ def main(args=None):
     """Run dh_sim_node until Ctrl-C or SIGTERM; return 0, or 1 for a bad start-up robot."""
     if not init_or_report(NODE_NAME, args):
         return 1
+    sys.setswitchinterval(SWITCH_INTERVAL)
     return run_node(NODE_NAME, DhSimNode)
 
 
