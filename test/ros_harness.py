@@ -73,9 +73,15 @@ class Probe:
         self.spin_until(lambda: False, timeout=seconds)
 
     def wait_for_subscriber(self, timeout=10.0):
-        """Wait until the simulator subscribes to joint_commands."""
+        """
+        Wait until the simulator subscribes to joint_commands and joint_trajectory.
+
+        joint_trajectory is its helper node's, which a peer may discover later than the node.
+        """
         assert self.spin_until(lambda: self.commands.get_subscription_count() > 0, timeout), \
             'the simulator never subscribed to joint_commands'
+        assert self.spin_until(lambda: self.trajectories.get_subscription_count() > 0,
+                               timeout), 'the simulator never subscribed to joint_trajectory'
 
     def send(self, names=(), positions=()):
         """Publish one JointState command."""
