@@ -26,7 +26,7 @@ import latency
 import numpy as np
 
 from dh_robot_sim import load_preset  # noqa: I100 - after harness (sets the domain)
-from dh_robot_sim.bodies import BodyModel
+from dh_robot_sim.bodies import BodyModel, frame_along
 from dh_robot_sim.collision import BOX, CollisionChecker, CYLINDER, Obstacle, SPHERE
 from dh_robot_sim.kinematics import quaternion_to_matrix
 from dh_robot_sim.ros.conversions import fill_pose
@@ -75,14 +75,8 @@ class CoalScene:
     def distances(self, frames):
         """Return the signed distance of every pair of the checker, posing the capsules."""
         segments = self.checker.model.segments(frames)
-        poses = []
-        for start, end in segments:
-            axis = (end - start) / np.linalg.norm(end - start)
-            helper = np.eye(3)[int(np.argmin(np.abs(axis)))]
-            x = np.cross(helper, axis)
-            x /= np.linalg.norm(x)
-            rotation = np.column_stack([x, np.cross(axis, x), axis])
-            poses.append(coal.Transform3s(rotation, (start + end) / 2.0))
+        poses = [coal.Transform3s(frame[:3, :3], frame[:3, 3])
+                 for frame in (frame_along(start, end) for start, end in segments)]
         out = []
         for _, second, bodies in self.checker.pairs:
             first = (self.capsules[bodies[0]], poses[bodies[0]])
@@ -161,13 +155,9 @@ def command_path(rounds, rng):
         driver.spin_until(lambda: False, 1.0)  # the obstacles arrive
         latency.GAP = GAP
         walk = stream(rng, 200)
-        for target in targets.values():
-            latency.run_round(driver, target, walk[:50])
-            target.latencies.clear()
-        order = list(targets.values())
-        for k in range(rounds):
-            for target in (order if k % 2 == 0 else order[::-1]):
-                latency.run_round(driver, target, walk if k % 2 == 0 else walk[::-1])
+        latency.alternating_rounds(driver, list(targets.values()), rounds,
+                                   lambda k: walk if k % 2 == 0 else walk[::-1],
+                                   lambda: walk[:50])
     finally:
         driver.close()
         for process in nodes.values():
@@ -188,16 +178,16 @@ def main():
             np.random.default_rng(5), shapes=shapes)
         checker = CollisionChecker(model, floor=True, obstacles=obstacles)
         ours, theirs = per_configuration(checker, configurations)
-        print(f'   {name} ({len(checker.pairs)} pairs): dh_robot_sim {1e6 * ours:7.1f} us, '
+        print(f'   {name} ({checker.pair_count} pairs): dh_robot_sim {1e6 * ours:7.1f} us, '
               f'coal {1e6 * theirs:7.1f} us: {theirs / ours:.2f}x as fast as coal '
               '(goal > 1)')
     print('2. batches, one call')
     ur5 = load_preset('ur5')
     self_only = CollisionChecker(BodyModel(ur5))
-    print(f'   the UR5 against itself ({len(self_only.pairs)} pairs, the workspace filter): '
+    print(f'   the UR5 against itself ({self_only.pair_count} pairs, the workspace filter): '
           f'{batch_rate(self_only, ur5, 20000, rng):,.0f} configurations/s')
     full = CollisionChecker(model, floor=True, obstacles=cell(np.random.default_rng(5)))
-    print(f'   the Puma, floor and 10 obstacles ({len(full.pairs)} pairs): '
+    print(f'   the Puma, floor and 10 obstacles ({full.pair_count} pairs): '
           f'{batch_rate(full, PUMA, 2000, rng):,.0f} configurations/s')
     targets = command_path(rounds, rng)
     print(f'3. command -> pose latency, {rounds} alternating rounds of a 100 Hz stream '

@@ -249,15 +249,18 @@ class ObstacleSet:
         """Return the obstacles, in the order they were first added."""
         return list(self._held.values())
 
-    def full_for(self, key):
-        """Return whether adding ``key`` would be refused: it is new and the set is full."""
-        return key not in self._held and len(self._held) >= MAX_OBSTACLES
+    def refusal(self, key):
+        """Return why an obstacle ``key`` (ns, id) cannot be added now, or None."""
+        if key not in self._held and len(self._held) >= MAX_OBSTACLES:
+            return (f'obstacle {key[0][:64]}/{key[1]}: {MAX_OBSTACLES} obstacles are held, the '
+                    'most; delete some first')
+        return None
 
     def add(self, key, obstacle):
         """Add or replace the obstacle ``key``; return why it cannot be held, or None."""
-        if self.full_for(key):
-            return (f'obstacle {obstacle.label}: {MAX_OBSTACLES} obstacles are held, the most; '
-                    'delete some first')
+        problem = self.refusal(key)
+        if problem:
+            return problem
         self._held[key] = obstacle
         self.version += 1
         return None
@@ -336,27 +339,50 @@ class CollisionChecker:
         # the radius of each solid's bounding sphere, about its centre
         self._box_reach = np.linalg.norm(self._box_half, axis=-1)
         self._cylinder_reach = np.hypot(self._cylinder_radius, self._cylinder_half)
-        self.pairs = self._pairs()
+        # Pairs in the order of distances(): the self pairs, the floor's, then each body
+        # against each sphere, box and cylinder. Named only when asked for (pair()): a
+        # 100-joint arm has 4,851 self pairs.
+        self._solids = self._spheres + self._boxes + self._cylinders
+        self._floor_pairs = len(model.floor_bodies) if self.floor else 0
+        self.pair_count = (len(model.self_pairs) + self._floor_pairs
+                           + len(model) * len(self._solids))
+        # what checking one configuration costs, in CHECK_BUDGET units (at least 1)
+        self.cost = max(1, self.pair_count + len(model) * (
+            (BOX_COST - 1) * len(self._boxes) + (CYLINDER_COST - 1) * len(self._cylinders)))
 
     @property
     def checks_anything(self):
         """Return whether any pair is checked."""
-        return bool(self.pairs)
+        return self.pair_count > 0
 
-    def _pairs(self):
-        """Return (first, second, bodies) of every checked pair, in the order of distances()."""
+    def pair(self, index):
+        """Return (first name, second name, bodies: indices of the robot's) of pair ``index``."""
         names = self.model.names
-        pairs = [(names[j], names[k], (j, k)) for j, k in self.model.self_pairs]
-        if self.floor:
-            pairs += [(names[j], 'the floor', (j,)) for j in self.model.floor_bodies]
+        if not 0 <= index < self.pair_count:
+            raise IndexError(f'pair {index} of {self.pair_count}')
+        if index < len(self.model.self_pairs):
+            j, k = (int(i) for i in self.model.self_pairs[index])
+            return names[j], names[k], (j, k)
+        index -= len(self.model.self_pairs)
+        if index < self._floor_pairs:
+            j = int(self.model.floor_bodies[index])
+            return names[j], 'the floor', (j,)
+        index -= self._floor_pairs
+        # each group: body after body, each against every solid of the group
         for group in (self._spheres, self._boxes, self._cylinders):
-            pairs += [(names[j], f'obstacle {o.label}', (j,))
-                      for j in range(len(names)) for o in group]
-        return pairs
+            if index < len(names) * len(group):
+                j, o = divmod(index, len(group))
+                return names[j], f'obstacle {group[o].label}', (j,)
+            index -= len(names) * len(group)
+
+    @property
+    def pairs(self):
+        """Return every pair() in the order of distances()."""
+        return [self.pair(index) for index in range(self.pair_count)]
 
     def distances(self, frames, exact=False):
         """
-        Return the signed distance (m) of every checked pair, (..., pairs), in _pairs order.
+        Return the signed distance (m) of every checked pair, (..., pairs), in pair() order.
 
         ``frames``: robot.frames(q) or a stack of them, (..., dof+1, 4, 4). A box or a
         cylinder farther from a link than the smallest distance found (and than touching),
@@ -365,7 +391,7 @@ class CollisionChecker:
         pair all the same.
         """
         segments = self.model.segments(frames)  # (..., B, 2, 3)
-        if not self.pairs:
+        if not self.pair_count:
             return np.zeros(segments.shape[:-3] + (0,))
         starts, ends = segments[..., 0, :], segments[..., 1, :]
         radius = self._radius
@@ -424,27 +450,22 @@ class CollisionChecker:
 
     def clearance(self, frames):
         """Return the Clearance of one configuration, ``frames`` = robot.frames(q)."""
-        distances = self.distances(frames)
+        return self.verdict(self.distances(frames))
+
+    def verdict(self, distances):
+        """Return the Clearance of one configuration whose pairs are ``distances`` (m)."""
         if not len(distances):
             return Clearance(math.inf, None, (), frozenset())
-        contacts = [Contact(first, second, float(distance), bodies)
-                    for (first, second, bodies), distance in zip(self.pairs, distances)]
-        closest = contacts[int(np.argmin(distances))]
-        collisions = tuple(sorted((c for c in contacts if c.distance < 0.0),
-                                  key=lambda c: c.distance))
-        colliding = frozenset(j for c in collisions for j in c.bodies)
+        overlapping = np.flatnonzero(distances < 0.0)
+        deepest_first = overlapping[np.argsort(distances[overlapping], kind='stable')]
+        collisions = tuple(self.contact(distances, int(k)) for k in deepest_first)
+        colliding = frozenset(int(j) for c in collisions for j in c.bodies)
+        closest = self.contact(distances, int(np.argmin(distances)))
         return Clearance(closest.distance, closest, collisions, colliding)
 
-    @property
-    def cost(self):
-        """Return what checking one configuration costs, in CHECK_BUDGET units (at least 1)."""
-        bodies = len(self.model)
-        return max(1, len(self.pairs) + bodies * ((BOX_COST - 1) * len(self._boxes)
-                                                  + (CYLINDER_COST - 1) * len(self._cylinders)))
-
     def contact(self, distances, index):
-        """Return the Contact of pair ``index`` given ``distances`` in _pairs order."""
-        first, second, bodies = self.pairs[index]
+        """Return the Contact of pair ``index`` given ``distances`` in pair() order."""
+        first, second, bodies = self.pair(index)
         return Contact(first, second, float(distances[index]), bodies)
 
     def smallest_distances(self, frames):

@@ -19,7 +19,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from .compat import quiet_publisher, quiet_subscription
 from .conversions import obstacle_from_marker
 from .qos import DEFAULT_DEPTH, OBSTACLES
-from ..collision import CHECK_BUDGET, CollisionChecker, MAX_OBSTACLES, ObstacleSet, sweep
+from ..collision import CHECK_BUDGET, CollisionChecker, ObstacleSet, sweep
 from ..parameters import collision_mode
 
 MAX_OBSTACLE_BYTES = 48 * 1024  # of one obstacles message: about 200 solids
@@ -107,7 +107,7 @@ class CollisionMonitor:
         checker = self._current_checker()
         if not checker.checks_anything:
             return None
-        before = self.distances if self._q is not None and self._q is start else None
+        before = self.distances if self._q is start else None
         return sweep(self.robot, checker, start, end, before)
 
     def observe(self, q, distances=None):
@@ -130,17 +130,11 @@ class CollisionMonitor:
             distances = checker.distances(self.robot.frames(q))
         self._q, self._checked_at = q, time.monotonic()
         self.distances = distances
-        if not len(distances):
-            self.distance, self.colliding = math.inf, frozenset()
-            return before != self.colliding
-        deepest = int(distances.argmin())
-        self.distance = float(distances[deepest])
-        overlapping = np.flatnonzero(distances < 0.0)
-        self.colliding = frozenset(int(j) for k in overlapping for j in checker.pairs[k][2])
-        if len(overlapping):
-            contact = checker.contact(distances, deepest)
-            count = len(overlapping)
-            self._warn('collision', lambda: describe_contact(contact) + (
+        verdict = checker.verdict(distances)
+        self.distance, self.colliding = verdict.distance, verdict.colliding
+        if verdict.collisions:
+            deepest, count = verdict.collisions[0], len(verdict.collisions)
+            self._warn('collision', lambda: describe_contact(deepest) + (
                 f' (and {count - 1} more pair(s))' if count > 1 else ''))
         return before != self.colliding
 
@@ -181,13 +175,16 @@ class CollisionMonitor:
         if self.mode == 'off' or self.robot is None:
             return
         if self._latest is not self._q and time.monotonic() - self._checked_at >= CHECK_PERIOD:
-            if self.observe(self._latest):
-                self._changed()
+            self._check_latest()
         self._publisher.publish(Float64(data=self.distance))
 
     def refresh(self):
-        """Check the node's q again (the floor or the mode changed); tell if red changed."""
+        """Check the node's q again (the floor or the mode changed)."""
         self._checked_at = -math.inf
+        self._check_latest()
+
+    def _check_latest(self):
+        """Check the node's latest q; tell if the bodies drawn red changed."""
         if self._latest is not None and self.observe(self._latest):
             self._changed()
 
@@ -208,11 +205,10 @@ class CollisionMonitor:
                 self.obstacles.delete_all()
             elif marker.action == Marker.DELETE:
                 self.obstacles.delete(key)
-            elif marker.action == Marker.ADD and self.obstacles.full_for(key):
-                refusals.append(f'obstacle {marker.ns[:64]}/{marker.id}: {MAX_OBSTACLES} '
-                                'obstacles are held, the most; delete some first')
             elif marker.action == Marker.ADD:
-                obstacle = obstacle_from_marker(marker, self._frame_id)
+                # a full set refuses before the marker is read
+                problem = self.obstacles.refusal(key)
+                obstacle = problem or obstacle_from_marker(marker, self._frame_id)
                 problem = obstacle if isinstance(obstacle, str) else self.obstacles.add(
                     key, obstacle)
                 if problem:
