@@ -80,6 +80,21 @@ def run_round(driver, target, configurations):
         driver.spin_until(lambda: time.monotonic() > pause, 1.0)
 
 
+def alternating_rounds(driver, targets, rounds, steps, warm_up):
+    """
+    Run ``rounds`` rounds of each of ``targets`` in turn, the order reversed every other one.
+
+    ``steps(k)`` gives the configurations of round k, ``warm_up()`` those of a first
+    round whose latencies are dropped: the two see the same machine, in the same run.
+    """
+    for target in targets:
+        run_round(driver, target, warm_up())
+        target.latencies.clear()
+    for k in range(rounds):
+        for target in (targets if k % 2 == 0 else targets[::-1]):
+            run_round(driver, target, steps(k))
+
+
 def main():
     if '--bare' in sys.argv:
         return harness.spin_node('bare_pose_node', bare_node)
@@ -105,13 +120,9 @@ def main():
             if not driver.spin_until(lambda: target.commands.get_subscription_count() > 0, 30):
                 harness.fail('a node under test never subscribed')
         rng = np.random.default_rng(7)
-        for warm_up in targets.values():
-            run_round(driver, warm_up, rng.uniform(PUMA_LOWER, PUMA_UPPER, (20, 6)))
-            warm_up.latencies.clear()
-        order = list(targets.values())
-        for k in range(rounds):
-            for target in (order if k % 2 == 0 else order[::-1]):
-                run_round(driver, target, rng.uniform(PUMA_LOWER, PUMA_UPPER, (per_round, 6)))
+        alternating_rounds(driver, list(targets.values()), rounds,
+                           lambda k: rng.uniform(PUMA_LOWER, PUMA_UPPER, (per_round, 6)),
+                           lambda: rng.uniform(PUMA_LOWER, PUMA_UPPER, (20, 6)))
     finally:
         driver.close()
         for process in (simulator, bare):

@@ -120,7 +120,7 @@ class Shape(NamedTuple):
     size: tuple
 
 
-def _frame_along(start, end):
+def frame_along(start, end):
     """Return the 4x4 frame at the midpoint of start-end whose z runs from start to end."""
     (x0, y0, z0), (x1, y1, z1) = start.tolist(), end.tolist()
     length = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
@@ -146,7 +146,7 @@ def _at(point):
 
 def capsule_shapes(capsule):
     """Return a capsule as URDF primitives, which have no capsule: a cylinder, two spheres."""
-    return [Shape(capsule.name, 'cylinder', _frame_along(capsule.start, capsule.end),
+    return [Shape(capsule.name, 'cylinder', frame_along(capsule.start, capsule.end),
                   (capsule.radius, capsule.length)),
             Shape(capsule.name, 'sphere', _at(capsule.start), (capsule.radius,)),
             Shape(capsule.name, 'sphere', _at(capsule.end), (capsule.radius,))]
