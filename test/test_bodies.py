@@ -10,6 +10,7 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 from strategies import robots
+from urdf_capsules import capsule_elements
 import yourdfpy
 
 
@@ -60,12 +61,8 @@ def test_the_urdfs_collision_elements_are_the_checkers_capsules(robot, seed, rad
     q = robot.random(np.random.default_rng(seed))
     urdf.update_cfg(dict(zip(robot.joint_names, q)))
     segments = model.segments(robot.frames(q))
-    links = {link.name: link for link in urdf.robot.links}
-    used = {}
-    for capsule, (start, end) in zip(model.capsules, segments):
-        k = used.get(capsule.name, 0)
-        used[capsule.name] = k + 1
-        cylinder, first, second = links[capsule.name].collisions[3 * k:3 * k + 3]
+    for capsule, (start, end), (cylinder, first, second) in zip(
+            model.capsules, segments, capsule_elements(urdf, model)):
         link_pose = urdf.get_transform(capsule.name, 'world')
         pose = link_pose @ cylinder.origin
         half = cylinder.geometry.cylinder.length / 2.0
@@ -75,7 +72,6 @@ def test_the_urdfs_collision_elements_are_the_checkers_capsules(robot, seed, rad
             np.testing.assert_allclose((link_pose @ sphere.origin)[:3, 3], centre, atol=1e-7)
             assert sphere.geometry.sphere.radius == model.radius
         assert cylinder.geometry.cylinder.radius == model.radius
-    assert sum(len(link.collisions) for link in links.values()) == 3 * len(model)
 
 
 @pytest.mark.parametrize('name', PRESETS)

@@ -24,6 +24,7 @@ from hypothesis import assume, given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
 from strategies import robots
+from urdf_capsules import capsule_elements
 import yourdfpy
 
 ORACLE_PRESETS = ('puma560', 'ur5', 'panda', 'stanford', 'example3', 'scara')
@@ -64,16 +65,11 @@ class UrdfBodies:
         self.urdf = yourdfpy.URDF.load(io.StringIO(robot_to_urdf(robot)),
                                        build_scene_graph=True, load_meshes=False)
         self.robot = robot
-        links = {link.name: link for link in self.urdf.robot.links}
-        self.parts = []  # per capsule: [(link, 4x4 link <- part, coal geometry)] * 3
-        used = {}
-        for capsule in model.capsules:
-            k = used.get(capsule.name, 0)
-            used[capsule.name] = k + 1
-            elements = links[capsule.name].collisions[3 * k:3 * k + 3]
-            self.parts.append([(capsule.name, element.origin, self._geometry(element))
-                               for element in elements])
-        assert sum(used.values()) * 3 == sum(len(link.collisions) for link in links.values())
+        # per capsule: [(link, 4x4 link <- part, coal geometry)] * 3
+        self.parts = [[(capsule.name, element.origin, self._geometry(element))
+                       for element in elements]
+                      for capsule, elements in zip(model.capsules,
+                                                   capsule_elements(self.urdf, model))]
 
     @staticmethod
     def _geometry(element):
