@@ -92,12 +92,24 @@ def joint_type_list(name, value):
     return problem
 
 
-def convention_name(name, value):
-    """Return why ``value`` is not 'standard' or 'modified', or None."""
-    if value in CONVENTIONS:
-        return None
-    shown = repr(value[:64]) if isinstance(value, str) else type(value).__name__
-    return f"{name} must be 'standard' or 'modified' (lower case), not {shown}"
+def one_of(words, also=()):
+    """
+    Return a check of a parameter that is one of ``words`` (strings), or a value in ``also``.
+
+    The check returns why a value is not, naming the words, or None.
+    """
+    named = ', '.join(f"'{word}'" for word in words[:-1]) + f" or '{words[-1]}'"
+
+    def check(name, value):
+        if any(value is allowed for allowed in also) or (
+                isinstance(value, str) and value in words):
+            return None
+        shown = repr(value[:64]) if isinstance(value, str) else type(value).__name__
+        return f'{name} must be {named} (lower case), not {shown}'
+    return check
+
+
+convention_name = one_of(CONVENTIONS)
 
 
 def triple(name, value):
@@ -175,16 +187,8 @@ def collision_mode(value):
     return 'off' if value is False else value
 
 
-def collision_check(name, value):
-    """
-    Return why ``value`` is not one of COLLISION_CHECKS, or None.
-
-    false is 'off' too: YAML, and so ``-p collision_check:=off``, reads off as false.
-    """
-    if value is False or (isinstance(value, str) and value in COLLISION_CHECKS):
-        return None
-    shown = repr(value[:64]) if isinstance(value, str) else type(value).__name__
-    return f"{name} must be 'off', 'warn' or 'stop' (lower case), not {shown}"
+# false is 'off' too: YAML, and so ``-p collision_check:=off``, reads off as false.
+collision_check = one_of(COLLISION_CHECKS, also=(False,))
 
 
 def link_radius(name, value):
