@@ -660,9 +660,15 @@ def test_a_trajectory_of_too_many_points_is_refused_before_it_is_unpacked(sim, c
     # 2001 empty points: far under the byte bound, so only the count can refuse it
     many = trajectory_message(['joint1'], [(k + 1.0, [], []) for k in range(2001)])
     assert len(serialize_message(many)) < MAX_TRAJECTORY_BYTES
-    probe.trajectories.publish(many)
-    spin_until_logged(probe, capfd, 'joint_trajectory refused: 2,001 points, more than the '
-                                    '2,000 a trajectory may have')
+    logged = []
+
+    def refused():  # sent again until heard: a reader just matched may miss the first
+        if not len(logged) % 20:
+            probe.trajectories.publish(many)
+        logged.append(capfd.readouterr().err)
+        return ('joint_trajectory refused: 2,001 points, more than the 2,000 a trajectory '
+                'may have') in ''.join(logged)
+    assert probe.spin_until(refused, 20.0)
     assert unpacked == []
     probe.trajectories.publish(trajectory_message(['joint1'], [(0.2, [0.5], [])]))
     assert probe.spin_until(lambda: probe.states[-1].position[0] == 0.5)
