@@ -473,9 +473,13 @@ class Robot:
         ``options``: see ik.solve_ik. Never raises for an unreachable target: the result
         then has success False and the best configuration found.
         """
+        self.prepare_ik()
+        return solve_ik(self, target, q0, position_only, starts=self._ik_starts, **options)
+
+    def prepare_ik(self):
+        """Sample the IK's start configurations now, if not yet: the first ik() need not."""
         if self._ik_starts is None:
             self._ik_starts = StartTable(self)
-        return solve_ik(self, target, q0, position_only, starts=self._ik_starts, **options)
 
     def fk_batch(self, configurations):
         """

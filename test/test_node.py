@@ -1053,3 +1053,20 @@ def test_any_saved_robot_loads_back_through_rcl_to_the_same_description(tmp_path
             loaded.destroy_node()
     finally:
         rclpy.try_shutdown(context=ctx)
+
+
+def test_the_ik_start_table_is_sampled_after_set_not_by_the_first_target_pose(sim):
+    node, probe = sim(preset='puma560')
+    node.set_parameters([Parameter('preset', value='stanford')])
+    assert probe.call('set').success
+    # sampled in a turn of its own after ~/set, with no target_pose asked for
+    assert probe.spin_until(lambda: node.robot._ik_starts is not None)
+    starts = node.robot._ik_starts
+    goal = node.robot.random(np.random.default_rng(5))
+    target = PoseStamped()
+    target.header.frame_id = 'world'
+    target.pose = matrix_to_pose(node.robot.fk(goal))
+    probe.targets.publish(target)
+    assert probe.spin_until(lambda: np.allclose(node.robot.fk(node.q), node.robot.fk(goal),
+                                                atol=1e-6))
+    assert node.robot._ik_starts is starts  # the same table, reused

@@ -45,7 +45,7 @@ from ..urdf import robot_to_urdf, root_link_problem
 
 NODE_NAME = 'dh_sim_node'
 WARN_PERIOD = 1.0
-IK_TIME_BUDGET = 0.04  # s of CPU time searching for a target_pose, so commands keep flowing
+IK_TIME_BUDGET = 0.03  # s of CPU time searching for a target_pose, so commands keep flowing
 # A helper thread busy in Python (a goal of 10,000 points) keeps the interpreter's lock up
 # to the switch interval each time the command path's numpy lets it go; 5 ms by default,
 # so a few hundred such hand-overs in one check of a large robot made a 200 ms gap. At
@@ -251,6 +251,8 @@ class DhSimNode(Node):
         # Each of the URDF and the markers of 100 joints is 12 ms of Python: they go out
         # from turns of their own, after this state.
         self._later.run('description', self._publish_description)
+        # the IK's start table: 20 ms for 100 joints, which the first target_pose spent
+        self._later.run('ik starts', lambda: self.robot.prepare_ik())
         if self._tf is not None:
             self._tf.install(robot, self._frame_id)
         self._collisions.install(self._bodies, self.q)
