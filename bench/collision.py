@@ -59,6 +59,7 @@ class CoalScene:
 
     def __init__(self, checker):
         self.checker = checker
+        self.pairs = checker.pairs  # named once, not at each configuration
         model = checker.model
         self.capsules = [coal.Capsule(c.radius, c.length) for c in model.capsules]
         self.request = coal.DistanceRequest()
@@ -78,7 +79,7 @@ class CoalScene:
         poses = [coal.Transform3s(frame[:3, :3], frame[:3, 3])
                  for frame in (frame_along(start, end) for start, end in segments)]
         out = []
-        for _, second, bodies in self.checker.pairs:
+        for _, second, bodies in self.pairs:
             first = (self.capsules[bodies[0]], poses[bodies[0]])
             other = ((self.capsules[bodies[1]], poses[bodies[1]]) if len(bodies) == 2
                      else self.floor if second == 'the floor' else self.solids[second])
@@ -192,13 +193,9 @@ def main():
     targets = command_path(rounds, rng)
     print(f'3. command -> pose latency, {rounds} alternating rounds of a 100 Hz stream '
           f'({STREAM_STEP} rad steps), 10 obstacles 5 m away')
-    figures = {}
-    for mode, target in targets.items():
-        figures[mode] = harness.percentiles(target.latencies)
-        median, p90, p99, worst = (v * 1e3 for v in figures[mode])
-        print(f'   collision_check {mode:>4}: median {median:6.3f} ms, p90 {p90:6.3f}, '
-              f'p99 {p99:6.3f}, max {worst:6.3f}; {len(target.latencies)} received, '
-              f'{target.lost} lost')
+    figures = latency.report_latencies({f'   collision_check {mode:>4}': target
+                                        for mode, target in targets.items()})
+    figures = dict(zip(targets, figures.values()))
     for mode in ('warn', 'stop'):
         print(f'   {mode} / off: median {figures[mode][0] / figures["off"][0]:.2f}x, '
               f'p99 {figures[mode][2] / figures["off"][2]:.2f}x (goal: median <= 1.2x)')

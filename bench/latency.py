@@ -95,6 +95,21 @@ def alternating_rounds(driver, targets, rounds, steps, warm_up):
             run_round(driver, target, steps(k))
 
 
+def report_latencies(targets):
+    """
+    Print each target's latency percentiles and counts; return {label: percentiles (s)}.
+
+    ``targets``: {label printed first: Target}.
+    """
+    figures = {}
+    for label, target in targets.items():
+        figures[label] = harness.percentiles(target.latencies)
+        median, p90, p99, worst = (v * 1e3 for v in figures[label])
+        print(f'{label}: median {median:6.3f} ms, p90 {p90:6.3f}, p99 {p99:6.3f}, '
+              f'max {worst:6.3f}; {len(target.latencies)} received, {target.lost} lost')
+    return figures
+
+
 def main():
     if '--bare' in sys.argv:
         return harness.spin_node('bare_pose_node', bare_node)
@@ -129,12 +144,8 @@ def main():
             process.stop()
     print(f'command -> pose latency, {rounds} alternating rounds of {per_round} commands, '
           f'puma560 with markers and frames on ({len(watched)} marker arrays received)')
-    figures = {}
-    for name, target in targets.items():
-        figures[name] = harness.percentiles(target.latencies)
-        median, p90, p99, worst = (v * 1e3 for v in figures[name])
-        print(f'{name:>12}: median {median:6.3f} ms, p90 {p90:6.3f}, p99 {p99:6.3f}, '
-              f'max {worst:6.3f}; {len(target.latencies)} received, {target.lost} lost')
+    figures = report_latencies({f'{name:>12}': target for name, target in targets.items()})
+    figures = dict(zip(targets, figures.values()))
     sim, bare_figures = figures['dh_sim_node'], figures['bare node']
     print(f'ratio median {sim[0] / bare_figures[0]:.2f}x (goal <= 1.5x, aim 1.2x), '
           f'p99 {sim[2] / bare_figures[2]:.2f}x (goal <= 2x), '
