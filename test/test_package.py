@@ -1,14 +1,17 @@
-"""Package-wide rules: the core never imports rclpy, and one rule for file headers."""
+"""Package-wide rules: the core never imports rclpy, file headers, the RViz config's topics."""
 
 import os
 import subprocess
 import sys
 
+import yaml
+
 PACKAGE = os.path.join(os.path.dirname(__file__), '..')
 CORE = ('dh_robot_sim', 'dh_robot_sim.kinematics', 'dh_robot_sim.robot', 'dh_robot_sim.ik',
         'dh_robot_sim.parameters', 'dh_robot_sim.presets', 'dh_robot_sim.commands',
         'dh_robot_sim.motion', 'dh_robot_sim.markers', 'dh_robot_sim.urdf',
-        'dh_robot_sim.workspace', 'dh_robot_sim.cli',
+        'dh_robot_sim.workspace', 'dh_robot_sim.cli', 'dh_robot_sim.bodies',
+        'dh_robot_sim.collision', 'dh_robot_sim.tolerances',
         # the panel's plain parts: the page and its editors, testable without rclpy
         'dh_robot_sim.panel.controls', 'dh_robot_sim.panel.viewer', 'dh_robot_sim.panel.page')
 AMENT_TEMPLATES = ('test/test_flake8.py', 'test/test_pep257.py')
@@ -60,3 +63,18 @@ def test_no_file_carries_a_licence_header_and_each_opens_with_its_docstring():
         assert body.startswith('"""'), f'{path} does not open with its docstring'
         checked += 1
     assert checked > 30
+
+
+def test_the_rviz_config_shows_every_marker_topic_with_the_qos_it_is_published_with():
+    from dh_robot_sim.ros.qos import LATCHED, OBSTACLES
+    with open(os.path.join(PACKAGE, 'config', 'dh_sim.rviz')) as rviz:
+        displays = yaml.safe_load(rviz)['Visualization Manager']['Displays']
+    shown = {d['Topic']['Value']: d['Topic'] for d in displays
+             if d['Class'] == 'rviz_default_plugins/MarkerArray'}
+    assert set(shown) == {'robot_markers', 'workspace_markers', 'obstacles'}
+    for topic, profile in (('robot_markers', LATCHED), ('workspace_markers', LATCHED),
+                           ('obstacles', OBSTACLES)):
+        assert shown[topic]['Durability Policy'] == 'Transient Local'
+        assert shown[topic]['Reliability Policy'] == 'Reliable'
+        # a late display gets as many latched markers as it keeps: all of a publisher's
+        assert shown[topic]['Depth'] >= profile.depth
