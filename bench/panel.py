@@ -41,9 +41,9 @@ def commander():
 
 def measure_lag(port):
     """Return the lags (s) of the scene updates of an in-process panel under 100 Hz commands."""
-    import viser
+    from dh_robot_sim.panel.compat import viser_server
     from dh_robot_sim.panel.node import PanelNode
-    server = viser.ViserServer(host='127.0.0.1', port=port, verbose=False)
+    server = viser_server('127.0.0.1', port)
     driver = harness.Driver('bench_lag')
     stamps, lags = [], []
     driver.node.create_subscription(JointState, 'joint_states', lambda m: stamps.append(

@@ -3,14 +3,13 @@
 import time
 
 from dh_robot_sim import load_preset
+from dh_robot_sim.panel.compat import viser_server
 from dh_robot_sim.panel.controls import Table
 from dh_robot_sim.panel.page import TableEditor
 from dh_robot_sim.parameters import robot_to_parameters
 import pytest
 from ros_harness import free_port
 from viser_client import ViserClient
-
-viser = pytest.importorskip('viser')
 
 
 def preset_table(name):
@@ -21,7 +20,7 @@ def preset_table(name):
 def editing():
     """Yield (table editor, client, work handed to the ROS thread) on a free loopback port."""
     port = free_port()
-    server = viser.ViserServer(host='127.0.0.1', port=port, verbose=False)
+    server = viser_server('127.0.0.1', port)
     handed, answers = [], []
     editor = TableEditor(server, None, handed.append, answers.append)
     client = ViserClient(f'http://127.0.0.1:{port}')

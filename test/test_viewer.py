@@ -2,19 +2,18 @@
 
 from dh_robot_sim import load_preset
 from dh_robot_sim.markers import RobotScene
+from dh_robot_sim.panel.compat import viser_server
 from dh_robot_sim.panel.viewer import MarkerViewer, opacity, rgb, wxyz_position
 from dh_robot_sim.workspace import sample_workspace, workspace_spec
 import numpy as np
 import pytest
 from ros_harness import free_port
 
-viser = pytest.importorskip('viser')
-
 
 @pytest.fixture(scope='module')
 def scene():
     """Yield the scene of a viser server on a free loopback port."""
-    server = viser.ViserServer(host='127.0.0.1', port=free_port(), verbose=False)
+    server = viser_server('127.0.0.1', free_port())
     yield server.scene
     server.stop()
 

@@ -11,6 +11,7 @@ import rclpy
 from rclpy.logging import get_logger
 from rclpy.utilities import remove_ros_args
 
+from .compat import viser_server
 from .node import PANEL_NAME, PanelNode
 from ..ros.lifecycle import init_or_report, run_node, shortened
 
@@ -34,8 +35,7 @@ def main(args=None):
         return 1
     logger = get_logger(PANEL_NAME)
     try:
-        import viser
-        server = viser.ViserServer(host=options.host, port=options.port, verbose=False)
+        server = viser_server(options.host, options.port)
     except (OSError, RuntimeError) as error:
         logger.error(f'cannot serve on {options.host}:{options.port}: {error}')
         rclpy.try_shutdown()
