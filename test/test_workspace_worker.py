@@ -156,3 +156,15 @@ def test_a_worker_whose_node_is_gone_ends_without_answering():
     # its parent is this test, not pid 1: the node it was started for is gone
     code, replies, err = run_worker(1, [request(BodyModel(load_preset('scara')))])
     assert (code, replies, err) == (0, [], '')
+
+
+def test_a_worker_that_cannot_import_says_so_in_one_line(tmp_path):
+    hidden = tmp_path / 'rclpy'
+    hidden.mkdir()
+    (hidden / '__init__.py').write_text("raise ImportError('hidden')\n")
+    done = subprocess.run([sys.executable, '-c', WORKER_CODE, PACKAGE_PARENT, str(os.getpid())],
+                          input=b'', capture_output=True, timeout=60.0,
+                          env=dict(os.environ, PYTHONPATH=str(tmp_path)))
+    assert done.returncode == 1 and done.stdout == b''
+    assert done.stderr.decode().splitlines() == [
+        'dh_sim_node ~/workspace worker: cannot start, hidden']

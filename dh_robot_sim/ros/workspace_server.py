@@ -63,7 +63,7 @@ class WorkspaceServer:
             if self._helper.stopping.is_set():
                 raise HelperStopped()
             return answer_trigger(response, False, 'workspace failed: its worker process '
-                                  'ended (out of memory?); call again')
+                                  'ended before it answered; call again')
         except RuntimeError as error:
             return answer_trigger(response, False, f'workspace failed: {error}')
         if self._helper.stopping.is_set():

@@ -31,8 +31,15 @@ from ..workspace import sample_workspace, workspace_spec
 
 PACKAGE_PARENT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # With -c, the current folder is first on the path; the package this file is in goes first.
-WORKER_CODE = ('import sys; sys.path.insert(0, sys.argv[1]); '
-               'from dh_robot_sim.ros.workspace_worker import main; sys.exit(main(sys.argv[2]))')
+# A worker that cannot start says so in one line on the node's standard error.
+WORKER_CODE = '\n'.join((
+    'import sys',
+    'sys.path.insert(0, sys.argv[1])',
+    'try:',
+    '    from dh_robot_sim.ros.workspace_worker import main',
+    'except ImportError as error:',
+    "    sys.exit(f'dh_sim_node ~/workspace worker: cannot start, {error}')",
+    'sys.exit(main(sys.argv[2]))'))
 WORKER_NICENESS = 19  # the lowest priority: CPU time the node's threads do not want
 
 
