@@ -39,6 +39,7 @@ from ..ros.qos import LATCHED, OBSTACLES
 PANEL_NAME = 'dh_sim_panel'
 FOLLOW_RATE = 30.0  # Hz: controls, readout and gizmo follow the robot at most this often
 TABLE_READS = 2.0  # Hz at most of re-reading the table, however many parameter events come
+EVENT_DEPTH = 50  # /parameter_events kept between two drains (200 Hz: 7)
 SERVICES = ('home', 'random', 'set', 'workspace', 'save')
 
 
@@ -78,13 +79,16 @@ class PanelNode(Node):
                          for message_type, topic in ((JointState, 'joint_states'),
                                                      (PoseStamped, 'end_effector_pose'),
                                                      (Float64, 'manipulability'))]
+        # /parameter_events too: any peer may flood it, and a wake-up for each event cost
+        # a panel a third of a core at 200 Hz. They are drained FOLLOW_RATE times a second.
+        self._events = self._reader.create_subscription(
+            ParameterEvent, '/parameter_events', _unused, EVENT_DEPTH, **quiet)
         self.page = Page(server, self, self.hand, f'waiting for {SIMULATOR} in {self._namespace}')
         for message_type, topic, callback, qos in (
                 (MarkerArray, 'robot_markers', self._on_markers, LATCHED),
                 (MarkerArray, 'workspace_markers', self._on_workspace, LATCHED),
                 (MarkerArray, 'obstacles', self._on_obstacles, OBSTACLES),
-                (String, 'robot_description', self._on_description, LATCHED),
-                (ParameterEvent, '/parameter_events', self._on_parameter_event, 10)):
+                (String, 'robot_description', self._on_description, LATCHED)):
             self.create_subscription(message_type, topic, callback, qos, **quiet)
         self._triggers = {name: self.create_client(Trigger, f'{self.simulator}/{name}')
                           for name in SERVICES}
@@ -199,7 +203,7 @@ class PanelNode(Node):
             self._table_stale, self._awaiting_fill = present, False
 
     def _take_streams(self):
-        """Take the latest joint_states, end_effector_pose and manipulability, if any came."""
+        """Take the latest joint_states, end_effector_pose and manipulability; the events."""
         latest = []
         for stream in self._streams:
             message = taken = take_queued(stream)
@@ -212,6 +216,13 @@ class PanelNode(Node):
         self._pose = pose if pose is not None else self._pose
         if manipulability is not None:
             self._manipulability = manipulability.data
+        for _ in range(EVENT_DEPTH):
+            event = take_queued(self._events)
+            if event is None:
+                break
+            self._on_parameter_event(event)
+        else:  # as many as are kept: older ones may have been dropped, one naming the table
+            self._table_heard()
 
     def _follow(self):
         """Move the controls, readout and gizmo to the latest state: FOLLOW_RATE at most."""
@@ -272,13 +283,19 @@ class PanelNode(Node):
         self._table_stale = True
 
     def _on_parameter_event(self, event):
-        if event.node != self.simulator or (self._table_stale and not self._awaiting_fill):
+        if event.node != self.simulator:
             return
         changed = list(event.new_parameters) + list(event.changed_parameters)
         if any(p.name in ROBOT_PARAMETERS for p in changed):
-            self._table_stale, self._awaiting_fill = True, False
-            self._table_event_at = time.monotonic()
-            self._read_stale_table()  # at once after a quiet spell; else from the timer
+            self._table_heard()
+
+    def _table_heard(self):
+        """Note that the simulator's table may have changed: it is read again soon."""
+        if self._table_stale and not self._awaiting_fill:
+            return
+        self._table_stale, self._awaiting_fill = True, False
+        self._table_event_at = time.monotonic()
+        self._read_stale_table()  # at once after a quiet spell; else from the timer
 
     def _read_stale_table(self):
         """Read the simulator's table if a change was heard: TABLE_READS a second at most."""
