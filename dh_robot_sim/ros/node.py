@@ -248,13 +248,14 @@ class DhSimNode(Node):
         self._motion.stop()
         self._link_radius = float(self._value('link_radius')) or None
         self._bodies = BodyModel(robot, self._link_radius)  # for markers, URDF and checks
-        # Each of the URDF and the markers of 100 joints is 12 ms of Python: they go out
-        # from turns of their own, after this state.
+        # Each of the URDF, the markers and /tf_static of 100 joints is up to 13 ms of
+        # Python: they go out from turns of their own, after this state.
         self._later.run('description', self._publish_description)
         # the IK's start table: 20 ms for 100 joints, which the first target_pose spent
         self._later.run('ik starts', lambda: self.robot.prepare_ik())
         if self._tf is not None:
             self._tf.install(robot, self._frame_id)
+            self._later.run('tf static', self._tf.publish_static)
         self._collisions.install(self._bodies, self.q)
         self._markers.install(RobotScene(robot, show_frames=self._value('show_frames'),
                                          show_readout=self._value('show_readout'),

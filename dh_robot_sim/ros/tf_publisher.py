@@ -37,16 +37,22 @@ class TfPublisher:
         self._static = node.create_publisher(TFMessage, '/tf_static', LATCHED,
                                              **quiet_publisher())
         self._root = None
+        self._joints = None
         self._moving = None
         self._message = None
 
     def install(self, robot, root_link):
-        """Take ``robot`` rooted at ``root_link``: publish its fixed joints on /tf_static."""
-        joints = urdf_joints(robot, root_link)
+        """Take ``robot`` rooted at ``root_link``; publish_static() sends its fixed joints."""
+        self._joints = urdf_joints(robot, root_link)
         self._root = root_link
+        self._moving = MovingJoints(self._joints)
+        self._message = None  # made when a tf2 listener first wants it
+
+    def publish_static(self):
+        """Publish the fixed joints of the robot installed on /tf_static (latched)."""
         stamp = self._node.get_clock().now().to_msg()
         static = []
-        for joint in joints:
+        for joint in self._joints:
             if joint.row is None:
                 transform = self._transform(joint.parent, joint.child)
                 transform.header.stamp = stamp
@@ -54,16 +60,16 @@ class TfPublisher:
                                matrix_to_quaternion(joint.origin[:3, :3]))
                 static.append(transform)
         self._static.publish(TFMessage(transforms=static))
-        self._moving = MovingJoints(joints)
-        # One message, refilled for every state: publish serialises at once.
-        self._message = TFMessage(transforms=[
-            self._transform(parent, child)
-            for parent, child in zip(self._moving.parents, self._moving.children)])
 
     def publish(self, q, stamp):
         """Publish every moving joint's transform at q (rad / m), stamped ``stamp``."""
         if not self._dynamic.get_subscription_count():
             return  # no tf2 listener: the next state after one joins carries the tree
+        if self._message is None:
+            # One message, refilled for every state: publish serialises at once.
+            self._message = TFMessage(transforms=[
+                self._transform(parent, child)
+                for parent, child in zip(self._moving.parents, self._moving.children)])
         xyz, quaternion = self._moving.poses(q)
         for transform, translation, rotation in zip(self._message.transforms, xyz.tolist(),
                                                     quaternion.tolist()):
