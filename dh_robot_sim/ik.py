@@ -22,6 +22,9 @@ MAX_ITERATIONS = 30
 RESTARTS = 60
 RANDOM_STATE = 0
 START_SAMPLES = 2000
+# joint transforms the start table computes at most: 2,000 samples up to 20 joints, fewer
+# beyond (a 100-joint arm's 2,000 took 20 ms at once, on the command path's thread)
+START_WORK = 40_000
 START_ATTEMPTS = 8
 _DAMPING_START = 1e-3
 _DAMPING_MIN = 1e-12
@@ -73,17 +76,25 @@ def into_limits(q, lower, upper, revolute):
     return q
 
 
+def start_samples(dof):
+    """Return how many configurations a StartTable of a ``dof``-joint robot samples."""
+    return max(START_ATTEMPTS, min(START_SAMPLES, START_WORK // max(dof, 1)))
+
+
 class StartTable:
     """
     Configurations sampled uniformly inside a robot's limits, with their tool poses.
 
+    ``samples`` of them (default start_samples(robot.dof)), drawn from ``rng``.
     ``nearest(target, count)`` returns the configurations whose poses are closest to a
     4x4 target: squared position distance (m^2) plus (reach / 4)^2 times 3 - trace(R_t^T R),
     which grows with the angle between the orientations like 2 (1 - cos).
     """
 
-    def __init__(self, robot, samples=START_SAMPLES, rng=None):
+    def __init__(self, robot, samples=None, rng=None):
         rng = np.random.default_rng(RANDOM_STATE) if rng is None else rng
+        if samples is None:
+            samples = start_samples(robot.dof)
         self.configurations = rng.uniform(robot.lower, robot.upper, size=(samples, robot.dof))
         poses = robot.fk_batch(self.configurations)
         positions = poses[:, :3, 3]
@@ -228,4 +239,4 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
                     attempt + 1)
 
 
-__all__ = ['IKResult', 'into_limits', 'StartTable', 'solve_ik']
+__all__ = ['IKResult', 'into_limits', 'start_samples', 'StartTable', 'solve_ik']

@@ -4,7 +4,7 @@ import math
 
 from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.ik import (into_limits, MAX_ITERATIONS, RANDOM_STATE, RESTARTS, solve_ik,
-                             StartTable, TOLERANCE)
+                             START_SAMPLES, START_WORK, start_samples, StartTable, TOLERANCE)
 from dh_robot_sim.kinematics import translation
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -300,6 +300,16 @@ def test_the_start_table_lies_inside_the_limits_and_is_the_same_each_time():
     seeded = StartTable(robot, 50, np.random.default_rng(11)).configurations
     np.testing.assert_array_equal(seeded, np.random.default_rng(11).uniform(
         robot.lower, robot.upper, (50, 6)))
+
+
+def test_a_long_arm_samples_fewer_starts_so_the_table_costs_what_a_short_ones_does():
+    assert [start_samples(dof) for dof in (1, 6, 20)] == [START_SAMPLES] * 3
+    assert start_samples(100) == START_WORK // 100 == 400
+    n = 100
+    arm = Robot(['revolute'] * n, [0.0] * n, [0.01] * n, [0.02] * n, [0.5] * n,
+                [-3.0] * n, [3.0] * n)
+    assert StartTable(arm).configurations.shape == (400, 100)
+    assert StartTable(load_preset('puma560')).configurations.shape == (START_SAMPLES, 6)
 
 
 def test_the_first_attempt_starts_from_the_nearest_start_or_else_from_home():
