@@ -12,7 +12,8 @@ against the longest gap in a quiet window of the same length, same run (the base
   once and 20 a second, and with accelerations too; a FollowJointTrajectory goal at the
   caps, one of 10,000 points, and 10 goals at once 20 times a second; a joint_commands of
   8 MB; get_parameters and describe_parameters of 100,000 names, list_parameters of 100,000
-  prefixes; set_parameters_atomically naming preset 3,000 times, and 100 times (the cap);
+  prefixes; set_parameters_atomically naming preset 3,000 times (30 times the cap, and
+  unpacked by rclpy before the node can refuse it), and 100 times (the cap);
   preset:= an 875 kB file, and a 32 kB one (the cap); obstacles messages of 1,500 cubes
   and of 200 (the cap), and collision_check stop with the 100 held; a /parameter_events
   flood at 200 Hz naming the node's theta, beside 3 panels;
@@ -60,7 +61,10 @@ COMMAND_RATE = 100.0
 QUIET = 1.0  # s of the baseline window
 AFTER = 0.3  # s watched after an operation has answered
 GOAL = 0.05
-UNBOUNDED = 'joint_commands'  # the README's 'What is left'
+# Unpacked by rclpy, in one call holding the interpreter's lock, before the node can look
+# at them (the README's 'What is left'): {row name's start: its size, in the unit named}.
+UNBOUNDED = {'joint_commands': (8.0, 'MB'),
+             'set_parameters_atomically, preset 3,000': (3.0, '1,000 parameters')}
 
 
 def largest_arm():
@@ -405,9 +409,11 @@ def main():
     for name, gap, took in results:
         print(f'  {name:<64} {1e3 * gap:7.1f} ms ({gap / baseline:4.1f}x quiet; '
               f'{took:.2f} s)')
-        if name.startswith(UNBOUNDED):  # unpacked by rclpy before the node sees it
-            print(f'    (not bounded by the node: {1e3 * (gap - baseline) / 8:.1f} ms per MB '
-                  'over the quiet gap)')
+        unbounded = [size for start, size in UNBOUNDED.items() if name.startswith(start)]
+        if unbounded:
+            (size, unit), = unbounded
+            print(f'    (unpacked by rclpy first, not bounded by the node: '
+                  f'{1e3 * (gap - baseline) / size:.1f} ms per {unit} over the quiet gap)')
         elif gap > GOAL:
             failed.append(name)
     with tempfile.TemporaryDirectory() as folder:
