@@ -4,7 +4,7 @@ import math
 
 from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.ik import (into_limits, MAX_ITERATIONS, RANDOM_STATE, RESTARTS, solve_ik,
-                             START_SAMPLES, START_WORK, start_samples, StartTable, TOLERANCE)
+                             START_SAMPLES, start_samples, START_WORK, StartTable, TOLERANCE)
 from dh_robot_sim.kinematics import translation
 from hypothesis import given, settings, strategies as st
 import numpy as np
