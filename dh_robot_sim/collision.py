@@ -344,8 +344,15 @@ class CollisionChecker:
         # 100-joint arm has 4,851 self pairs.
         self._solids = self._spheres + self._boxes + self._cylinders
         self._floor_pairs = len(model.floor_bodies) if self.floor else 0
-        self.pair_count = (len(model.self_pairs) + self._floor_pairs
-                           + len(model) * len(self._solids))
+        bodies = np.arange(len(model))
+        # the robot's bodies of each pair; -1: the other is the floor or an obstacle
+        self._pair_bodies = np.concatenate(
+            [model.self_pairs.reshape(-1, 2)]
+            + [np.stack([firsts, np.full(len(firsts), -1)], axis=1) for firsts in (
+                model.floor_bodies if self.floor else bodies[:0],
+                *(np.repeat(bodies, len(group))
+                  for group in (self._spheres, self._boxes, self._cylinders)))]).astype(int)
+        self.pair_count = len(self._pair_bodies)
         # what checking one configuration costs, in CHECK_BUDGET units (at least 1)
         self.cost = max(1, self.pair_count + len(model) * (
             (BOX_COST - 1) * len(self._boxes) + (CYLINDER_COST - 1) * len(self._cylinders)))
@@ -360,19 +367,16 @@ class CollisionChecker:
         names = self.model.names
         if not 0 <= index < self.pair_count:
             raise IndexError(f'pair {index} of {self.pair_count}')
-        if index < len(self.model.self_pairs):
-            j, k = (int(i) for i in self.model.self_pairs[index])
+        j, k = (int(i) for i in self._pair_bodies[index])
+        if k >= 0:
             return names[j], names[k], (j, k)
-        index -= len(self.model.self_pairs)
-        if index < self._floor_pairs:
-            j = int(self.model.floor_bodies[index])
+        index -= len(self.model.self_pairs) + self._floor_pairs
+        if index < 0:
             return names[j], 'the floor', (j,)
-        index -= self._floor_pairs
         # each group: body after body, each against every solid of the group
         for group in (self._spheres, self._boxes, self._cylinders):
             if index < len(names) * len(group):
-                j, o = divmod(index, len(group))
-                return names[j], f'obstacle {group[o].label}', (j,)
+                return names[j], f'obstacle {group[index % len(group)].label}', (j,)
             index -= len(names) * len(group)
 
     @property
@@ -452,14 +456,23 @@ class CollisionChecker:
         """Return the Clearance of one configuration, ``frames`` = robot.frames(q)."""
         return self.verdict(self.distances(frames))
 
+    def overlaps(self, distances):
+        """
+        Return (the overlapping pairs' indices, deepest first; the robot's bodies in them).
+
+        ``distances``: one configuration's, in pair() order (m). No pair is named.
+        """
+        overlapping = np.flatnonzero(distances < 0.0)
+        deepest_first = overlapping[np.argsort(distances[overlapping], kind='stable')]
+        bodies = self._pair_bodies[overlapping]
+        return deepest_first, frozenset(bodies[bodies >= 0].tolist())
+
     def verdict(self, distances):
         """Return the Clearance of one configuration whose pairs are ``distances`` (m)."""
         if not len(distances):
             return Clearance(math.inf, None, (), frozenset())
-        overlapping = np.flatnonzero(distances < 0.0)
-        deepest_first = overlapping[np.argsort(distances[overlapping], kind='stable')]
+        deepest_first, colliding = self.overlaps(distances)
         collisions = tuple(self.contact(distances, int(k)) for k in deepest_first)
-        colliding = frozenset(int(j) for c in collisions for j in c.bodies)
         closest = self.contact(distances, int(np.argmin(distances)))
         return Clearance(closest.distance, closest, collisions, colliding)
 

@@ -130,12 +130,13 @@ class CollisionMonitor:
             distances = checker.distances(self.robot.frames(q))
         self._q, self._checked_at = q, time.monotonic()
         self.distances = distances
-        verdict = checker.verdict(distances)
-        self.distance, self.colliding = verdict.distance, verdict.colliding
-        if verdict.collisions:
-            deepest, count = verdict.collisions[0], len(verdict.collisions)
-            self._warn('collision', lambda: describe_contact(deepest) + (
-                f' (and {count - 1} more pair(s))' if count > 1 else ''))
+        # every JointState comes here: the pairs are named only for a warning that goes out
+        overlapping, self.colliding = checker.overlaps(distances)
+        self.distance = float(distances.min()) if len(distances) else math.inf
+        if len(overlapping):
+            deepest, count = int(overlapping[0]), len(overlapping)
+            self._warn('collision', lambda: describe_contact(checker.contact(
+                distances, deepest)) + (f' (and {count - 1} more pair(s))' if count > 1 else ''))
         return before != self.colliding
 
     def draws(self):
