@@ -200,13 +200,19 @@ def test_sim_time_from_start_up_refuses_a_negative_or_backward_clock(simulators,
         assert probe.spin_until(lambda: clock.get_subscription_count() > 0)
         # rclpy's own callback ended the node with a traceback here
         assert probe.spin_until(lambda: tick(-5) or '/clock refused: -5 s' in simulator.stderr())
-        tick(7, 250)
-        tick(3)  # back in time: refused, the clock stays at 7 s
-        tick(0, 2_000_000_000)
-        probe.send(['joint1'], [0.4])
-        assert probe.spin_until(lambda: probe.states and probe.states[-1].position[0] == 0.4)
-        stamp = probe.states[-1].header.stamp
-        assert (stamp.sec, stamp.nanosec) == (7, 250)
+
+        def stamp_of_command(position):
+            probe.send(['joint1'], [position])
+            assert probe.spin_until(
+                lambda: probe.states and probe.states[-1].position[0] == position)
+            stamp = probe.states[-1].header.stamp
+            return stamp.sec, stamp.nanosec
+        # /clock is best effort, depth 1: a tick is sent again until the node has taken it
+        assert probe.spin_until(lambda: tick(7, 250) or stamp_of_command(0.2) == (7, 250))
+        for _ in range(5):  # so that one of each is taken, however busy the node is
+            tick(3)  # back in time: refused, the clock stays at 7 s
+            tick(0, 2_000_000_000)
+        assert stamp_of_command(0.4) == (7, 250)
         results = probe.set_parameters(use_sim_time=False)
         assert not results[0].successful and 'start-up only' in results[0].reason
         assert simulator.process.poll() is None
