@@ -163,12 +163,11 @@ class RobotScene:
     given robot and options; only poses, points and text change with q.
     """
 
-    def __init__(self, robot, show_frames=False, show_readout=True, link_radius=None,
-                 bodies=None):
+    def __init__(self, robot, show_frames=False, show_readout=True, bodies=None):
         self.robot = robot
         self.show_frames = show_frames
         self.show_readout = show_readout
-        self.bodies = BodyModel(robot, link_radius) if bodies is None else bodies
+        self.bodies = BodyModel(robot) if bodies is None else bodies
         size = robot_size(robot)
         self.size = size
         self.joint_radius = JOINT_RADIUS_PER_SIZE * size

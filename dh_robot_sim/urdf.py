@@ -18,7 +18,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .bodies import capsule_shapes, joint_shapes, link_capsules
+from .bodies import BodyModel, capsule_shapes, joint_shapes
 from .kinematics import matrix_to_quaternion, matrix_to_rpy, rot_x, rot_z, translation
 from .markers import LINK_GREY, PRISMATIC_ORANGE, REVOLUTE_BLUE
 from .robot import STANDARD
@@ -158,16 +158,16 @@ def urdf_velocities(limits, dof):
     return np.where(np.isfinite(limits) & (limits > 0.0), limits, URDF_VELOCITY)
 
 
-def link_shapes(robot, link_radius=None, capsules=None):
+def link_shapes(robot, bodies=None):
     """
     Return {URDF link: ([(Shape, material)] visuals, [Shape] collisions)} of ``robot``.
 
-    The collisions are the link capsules of bodies.BodyModel (``capsules``, or those of
-    ``link_radius`` in m, the markers' radius when None); the visuals are those and each
+    The collisions are the link capsules of ``bodies`` (a bodies.BodyModel of ``robot``;
+    BodyModel(robot), at the markers' radius, when None); the visuals are those and each
     joint's cylinder or cube.
     """
     shapes = {}
-    for capsule in link_capsules(robot, link_radius) if capsules is None else capsules:
+    for capsule in (BodyModel(robot) if bodies is None else bodies).capsules:
         visuals, collisions = shapes.setdefault(capsule.name, ([], []))
         parts = capsule_shapes(capsule)
         visuals += [(shape, 'link_grey') for shape in parts]
@@ -179,18 +179,18 @@ def link_shapes(robot, link_radius=None, capsules=None):
 
 
 def robot_to_urdf(robot, name='dh_robot', root_link='world', velocity_limits=None,
-                  link_radius=None, capsules=None):
+                  bodies=None):
     """
     Return the URDF (XML text) of ``robot``, rooted at ``root_link``.
 
     The joints are urdf_joints(robot, root_link), so the URDF pose of ``tool`` at joint
     positions q equals robot.fk(q). Each moving joint's <limit> holds the table's limits,
     ``velocity_limits`` (rad/s or m/s, per joint; URDF_VELOCITY where none) and URDF_EFFORT.
-    The links hold link_shapes(robot, link_radius, capsules): capsules as <collision> and
-    <visual>, the joints' drawings as <visual>.
+    The links hold link_shapes(robot, bodies): capsules as <collision> and <visual>, the
+    joints' drawings as <visual>.
     """
     velocities = urdf_velocities(velocity_limits, robot.dof)
-    shapes = link_shapes(robot, link_radius, capsules)
+    shapes = link_shapes(robot, bodies)
     used = {material for visuals, _ in shapes.values() for _, material in visuals}
     materials = [f'  <material name="{material}"><color rgba="{" ".join(map(repr, rgba))}"/>'
                  '</material>' for material, rgba in MATERIALS if material in used]

@@ -56,7 +56,7 @@ def test_a_revolute_rows_body_joins_the_two_origins_of_its_row(robot, seed):
        st.one_of(st.none(), st.floats(0.001, 0.2)))
 def test_the_urdfs_collision_elements_are_the_checkers_capsules(robot, seed, radius):
     model = BodyModel(robot, radius)
-    urdf = yourdfpy.URDF.load(io.StringIO(robot_to_urdf(robot, link_radius=radius)),
+    urdf = yourdfpy.URDF.load(io.StringIO(robot_to_urdf(robot, bodies=model)),
                               build_scene_graph=True, load_meshes=False)
     q = robot.random(np.random.default_rng(seed))
     urdf.update_cfg(dict(zip(robot.joint_names, q)))

@@ -4,7 +4,7 @@ import io
 import xml.etree.ElementTree as ET
 
 from dh_robot_sim import load_preset, PRESETS, Robot
-from dh_robot_sim.bodies import link_capsules
+from dh_robot_sim.bodies import BodyModel, link_capsules
 from dh_robot_sim.kinematics import quaternion_to_matrix
 from dh_robot_sim.urdf import (joint_transforms, link_names, MovingJoints, robot_to_urdf,
                                root_link_problem, URDF_EFFORT, urdf_joints, URDF_VELOCITY)
@@ -105,7 +105,7 @@ def test_a_small_robot_gets_capsules_of_a_floor_size_and_a_radius_can_be_chosen(
     tiny = Robot(['revolute'], [0.0], [0.0], [0.03], [0.0], [-1.0], [1.0])
     radii = {float(s.get('radius')) for s in ET.fromstring(robot_to_urdf(tiny)).iter('sphere')}
     assert radii == {0.2 * 0.0125}
-    chosen = ET.fromstring(robot_to_urdf(tiny, link_radius=0.01))
+    chosen = ET.fromstring(robot_to_urdf(tiny, bodies=BodyModel(tiny, 0.01)))
     assert {float(s.get('radius')) for s in chosen.iter('sphere')} == {0.01}
 
 

@@ -266,7 +266,7 @@ class DhSimNode(Node):
         """Publish the URDF of the robot, with its joints' speed limits, on robot_description."""
         self._description_pub.publish(String(data=robot_to_urdf(
             self.robot, root_link=self._frame_id, velocity_limits=self._motion.limits,
-            capsules=self._bodies.capsules)))
+            bodies=self._bodies)))
 
     def _publish_state(self, observe=False, distances=None):
         """
