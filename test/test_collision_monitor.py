@@ -15,7 +15,7 @@ from action_msgs.msg import GoalStatus
 from control_msgs.action import FollowJointTrajectory
 from dh_robot_sim import load_preset
 from dh_robot_sim.bodies import BodyModel
-from dh_robot_sim.collision import BOX, CollisionChecker, Obstacle, SPHERE
+from dh_robot_sim.collision import BOX, CollisionChecker, MAX_OBSTACLES, Obstacle, SPHERE
 from dh_robot_sim.markers import COLLIDING_RED
 from dh_robot_sim.ros.conversions import fill_pose
 from geometry_msgs.msg import PoseStamped
@@ -242,6 +242,36 @@ def test_obstacles_that_are_no_solids_are_refused_with_reasons(cell, puma):
     err = puma.stderr()
     assert 'obstacle refused: obstacle cell/1: its scale [nan, nan, nan] is not finite' in err
     assert '(and 2 more)' in err
+
+
+def test_a_full_cell_refuses_a_new_obstacle_unread_and_still_takes_a_replacement(cell, puma):
+    far = [sphere_marker(ns='far', marker_id=k, at=(10.0 + k, 10.0, 0.0))
+           for k in range(MAX_OBSTACLES)]
+    # past the cap, and no solid either: refused for the cap, so before it is read
+    past = sphere_marker(marker_id=77, diameter=math.nan)
+    refusal = (f'obstacle refused: obstacle cell/77: {MAX_OBSTACLES} obstacles are held, '
+               'the most; delete some first')
+    sent, logged_before = [], len(puma.stderr())
+
+    def refused():  # sent again until heard: the warning may be throttled by an earlier one
+        if not len(sent) % 20:
+            cell.publish(*far, past)
+        sent.append(1)
+        return refusal in puma.stderr()[logged_before:]
+    assert cell.probe.spin_until(refused, 10.0)
+    assert 'cell/77: its scale' not in puma.stderr()[logged_before:]
+    q = cell.settle()
+    held = []
+    for k in range(MAX_OBSTACLES):
+        pose = np.eye(4)
+        pose[:3, 3] = (10.0 + k, 10.0, 0.0)
+        held.append(Obstacle(f'far/{k}', SPHERE, pose, (SPHERE_DIAMETER,) * 3))
+    expected = CollisionChecker(BodyModel(PUMA), obstacles=held).clearance(PUMA.frames(q))
+    assert cell.distances[-1] == pytest.approx(expected.distance, abs=1e-12)
+    # full, a held one may still be replaced: far/0 becomes the sphere by the arm
+    cell.publish(sphere_marker(ns='far', marker_id=0))
+    assert cell.probe.spin_until(lambda: cell.distances and cell.distances[-1] ==
+                                 pytest.approx(smallest(q), abs=1e-12), 10.0)
 
 
 def test_the_collision_parameters_refuse_what_they_cannot_be(cell):

@@ -207,11 +207,11 @@ class CollisionMonitor:
             elif marker.action == Marker.DELETE:
                 self.obstacles.delete(key)
             elif marker.action == Marker.ADD:
-                # a full set refuses before the marker is read
-                problem = self.obstacles.refusal(key)
-                obstacle = problem or obstacle_from_marker(marker, self._frame_id)
-                problem = obstacle if isinstance(obstacle, str) else self.obstacles.add(
-                    key, obstacle)
+                problem = self.obstacles.refusal(key)  # a full set: the marker is not read
+                if problem is None:
+                    obstacle = obstacle_from_marker(marker, self._frame_id)
+                    problem = obstacle if isinstance(obstacle, str) else self.obstacles.add(
+                        key, obstacle)
                 if problem:
                     refusals.append(problem)
             else:
