@@ -193,9 +193,7 @@ def main():
     targets = command_path(rounds, rng)
     print(f'3. command -> pose latency, {rounds} alternating rounds of a 100 Hz stream '
           f'({STREAM_STEP} rad steps), 10 obstacles 5 m away')
-    figures = latency.report_latencies({f'   collision_check {mode:>4}': target
-                                        for mode, target in targets.items()})
-    figures = dict(zip(targets, figures.values()))
+    figures = latency.report_latencies(targets, lambda mode: f'   collision_check {mode:>4}')
     for mode in ('warn', 'stop'):
         print(f'   {mode} / off: median {figures[mode][0] / figures["off"][0]:.2f}x, '
               f'p99 {figures[mode][2] / figures["off"][2]:.2f}x (goal: median <= 1.2x)')

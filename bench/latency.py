@@ -95,17 +95,17 @@ def alternating_rounds(driver, targets, rounds, steps, warm_up):
             run_round(driver, target, steps(k))
 
 
-def report_latencies(targets):
+def report_latencies(targets, label):
     """
-    Print each target's latency percentiles and counts; return {label: percentiles (s)}.
+    Print each target's latency percentiles and counts; return {key: percentiles (s)}.
 
-    ``targets``: {label printed first: Target}.
+    ``targets``: {key: Target}; ``label(key)`` is printed first on its line.
     """
     figures = {}
-    for label, target in targets.items():
-        figures[label] = harness.percentiles(target.latencies)
-        median, p90, p99, worst = (v * 1e3 for v in figures[label])
-        print(f'{label}: median {median:6.3f} ms, p90 {p90:6.3f}, p99 {p99:6.3f}, '
+    for key, target in targets.items():
+        figures[key] = harness.percentiles(target.latencies)
+        median, p90, p99, worst = (v * 1e3 for v in figures[key])
+        print(f'{label(key)}: median {median:6.3f} ms, p90 {p90:6.3f}, p99 {p99:6.3f}, '
               f'max {worst:6.3f}; {len(target.latencies)} received, {target.lost} lost')
     return figures
 
@@ -144,8 +144,7 @@ def main():
             process.stop()
     print(f'command -> pose latency, {rounds} alternating rounds of {per_round} commands, '
           f'puma560 with markers and frames on ({len(watched)} marker arrays received)')
-    figures = report_latencies({f'{name:>12}': target for name, target in targets.items()})
-    figures = dict(zip(targets, figures.values()))
+    figures = report_latencies(targets, lambda name: f'{name:>12}')
     sim, bare_figures = figures['dh_sim_node'], figures['bare node']
     print(f'ratio median {sim[0] / bare_figures[0]:.2f}x (goal <= 1.5x, aim 1.2x), '
           f'p99 {sim[2] / bare_figures[2]:.2f}x (goal <= 2x), '
