@@ -46,7 +46,7 @@ from ..urdf import robot_to_urdf, root_link_problem
 NODE_NAME = 'dh_sim_node'
 WARN_PERIOD = 1.0
 IK_TIME_BUDGET = 0.03  # s of CPU time searching for a target_pose, so commands keep flowing
-# A helper thread busy in Python (a goal of 10,000 points) keeps the interpreter's lock up
+# A helper thread busy in Python (a goal at its 2,000-point cap) keeps the interpreter's lock
 # to the switch interval each time the command path's numpy lets it go; 5 ms by default,
 # so a few hundred such hand-overs in one check of a large robot made a 200 ms gap. At
 # 0.5 ms the helpers are a little slower and the command path holds. The node's only: in
