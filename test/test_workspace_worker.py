@@ -4,7 +4,6 @@ import io
 import os
 import pickle
 import subprocess
-import sys
 import threading
 import time
 
@@ -12,8 +11,8 @@ from builtin_interfaces.msg import Time
 from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.bodies import BodyModel
 from dh_robot_sim.collision import self_collision_free
-from dh_robot_sim.ros.workspace_worker import (make_cloud, PACKAGE_PARENT, WORKER_CODE,
-                                               WORKER_NICENESS, WorkerEnded, WorkspaceWorker)
+from dh_robot_sim.ros.workspace_worker import (make_cloud, worker_command, WORKER_NICENESS,
+                                               WorkerEnded, WorkspaceWorker)
 from dh_robot_sim.workspace import height_colours, sample_workspace
 import numpy as np
 import pytest
@@ -138,8 +137,8 @@ def test_stop_ends_a_dense_cloud_at_once_and_no_request_after_it_starts_one(work
 def run_worker(node_pid, requests):
     """Run a worker process for ``node_pid`` on ``requests``; return (code, replies, stderr)."""
     feed = b''.join(pickle.dumps(r) for r in requests)
-    done = subprocess.run([sys.executable, '-c', WORKER_CODE, PACKAGE_PARENT, str(node_pid)],
-                          input=feed, capture_output=True, timeout=60.0)
+    done = subprocess.run(worker_command(node_pid), input=feed, capture_output=True,
+                          timeout=60.0)
     replies, stream = [], io.BytesIO(done.stdout)
     while stream.tell() < len(done.stdout):
         replies.append(pickle.load(stream))
@@ -162,9 +161,8 @@ def test_a_worker_that_cannot_import_says_so_in_one_line(tmp_path):
     hidden = tmp_path / 'rclpy'
     hidden.mkdir()
     (hidden / '__init__.py').write_text("raise ImportError('hidden')\n")
-    done = subprocess.run([sys.executable, '-c', WORKER_CODE, PACKAGE_PARENT, str(os.getpid())],
-                          input=b'', capture_output=True, timeout=60.0,
-                          env=dict(os.environ, PYTHONPATH=str(tmp_path)))
+    done = subprocess.run(worker_command(os.getpid()), input=b'', capture_output=True,
+                          timeout=60.0, env=dict(os.environ, PYTHONPATH=str(tmp_path)))
     assert done.returncode == 1 and done.stdout == b''
     assert done.stderr.decode().splitlines() == [
         'dh_sim_node ~/workspace worker: cannot start, hidden']

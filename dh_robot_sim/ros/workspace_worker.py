@@ -43,6 +43,11 @@ WORKER_CODE = '\n'.join((
 WORKER_NICENESS = 19  # the lowest priority: CPU time the node's threads do not want
 
 
+def worker_command(node_pid):
+    """Return the argv of a worker process for the node of process ``node_pid``."""
+    return [sys.executable, '-c', WORKER_CODE, PACKAGE_PARENT, str(node_pid)]
+
+
 class WorkerEnded(Exception):
     """The worker process ended before it answered: killed, or out of memory."""
 
@@ -88,8 +93,8 @@ class WorkspaceWorker:
                 raise WorkerEnded()
             if self._process is None or self._process.poll() is not None:
                 self._process = subprocess.Popen(
-                    [sys.executable, '-c', WORKER_CODE, PACKAGE_PARENT, str(os.getpid())],
-                    stdin=subprocess.PIPE, stdout=subprocess.PIPE, start_new_session=True)
+                    worker_command(os.getpid()), stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                    start_new_session=True)
             return self._process
 
     def _forget(self, process):
@@ -162,4 +167,4 @@ def main(node_pid):
             return 0
 
 
-__all__ = ['make_cloud', 'WorkerEnded', 'WorkspaceWorker']
+__all__ = ['make_cloud', 'worker_command', 'WorkerEnded', 'WorkspaceWorker']
