@@ -1,8 +1,9 @@
 """Work handed to a node's thread: from a helper, once or not at all; or later, once a kind."""
 
 import threading
+import time
 
-from dh_robot_sim.ros.helper import Handoff, Later
+from dh_robot_sim.ros.helper import Handoff, HelperThread, Later
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -71,3 +72,27 @@ def test_later_work_runs_once_a_kind_one_a_turn_with_the_state_it_finds(node):
     later.run('description', lambda: ran.append(('again', state['value'])))
     executor.spin_once(timeout_sec=1.0)
     assert ran[-1] == ('again', 2)
+
+
+def test_a_helper_whose_callback_raises_says_so_in_one_line_and_goes_on(node, capfd):
+    made, _ = node
+    helper = HelperThread(made, 'failing')
+    calls = []
+
+    def fails_twice():
+        calls.append(len(calls))
+        if len(calls) <= 2:
+            raise ValueError('an unpacking gone wrong\nsecond line')
+    helper.node.create_timer(0.02, fails_twice)
+    helper.start()
+    try:
+        deadline = time.monotonic() + 10.0
+        while len(calls) < 6 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert len(calls) >= 6 and helper._thread.is_alive()
+    finally:
+        assert helper.stop()
+    lines = [line for line in capfd.readouterr().err.splitlines() if 'callback failed' in line]
+    assert len(lines) == 1  # the second, within the throttle's second, is not logged
+    assert lines[0].endswith('a callback failed and was skipped; the node goes on: '
+                             'ValueError: an unpacking gone wrong (in fails_twice)')

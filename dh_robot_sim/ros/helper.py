@@ -15,6 +15,8 @@ import time
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
+from .lifecycle import FailureReport, spin_resiliently
+
 STOP_WAIT = 0.2  # s between a waiting caller's looks at whether to give up
 STOP_JOIN = 0.5  # s that stop() waits for a callback in progress to end
 
@@ -37,6 +39,7 @@ class HelperThread:
         self._wake = self.node.create_guard_condition(lambda: None)
         self._executor = SingleThreadedExecutor(context=node.context)
         self._executor.add_node(self.node)
+        self._report = FailureReport(node.get_logger())
         self._thread = _HelperSpin(target=self._spin, name=role, daemon=True)
 
     def start(self):
@@ -48,15 +51,25 @@ class HelperThread:
         self._wake.trigger()
 
     def _spin(self):
+        """
+        Spin until stopped; a callback that raises is reported in one line, and skipped.
+
+        An error once stopping (a handle destroyed under the thread, or rcl's own when a
+        signal ends the context between a wake and the next wait) ends the thread quietly.
+        """
+        def keep_going():
+            return not self.stopping.is_set() and self.node.context.ok()
+
+        def report(error):
+            if isinstance(error, HelperStopped):
+                raise error
+            self._report(error)
         try:
-            while not self.stopping.is_set() and self.node.context.ok():
-                self._executor.spin_once()
+            spin_resiliently(self._executor, keep_going, report)
         except (ExternalShutdownException, HelperStopped):
             pass
-        except Exception:  # noqa: B902 - a handle destroyed under a stopping thread, or
-            # rcl's own error when a signal ends the context between a wake and the next wait
-            if not self.stopping.is_set() and self.node.context.ok():
-                raise
+        except Exception:  # noqa: B902 - see above: raised only once stopping
+            pass
 
     def stop(self):
         """

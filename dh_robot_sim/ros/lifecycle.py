@@ -9,9 +9,11 @@ not a crash.
 import gc
 import sys
 import threading
+import time
+import traceback
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
 
 LOG_LENGTH = 300  # characters of a logged line: a peer's long list or string is cut
@@ -39,16 +41,78 @@ def init_or_report(program, args):
     return True
 
 
+def failure_line(error):
+    """
+    Return an exception raised in a callback as one line: its type, message and where.
+
+    ``where`` is the innermost function the traceback passes through outside rclpy.
+    """
+    frames = traceback.extract_tb(error.__traceback__)
+    ours = [frame for frame in frames if '/rclpy/' not in frame.filename] or frames
+    where = f' (in {ours[-1].name})' if ours else ''
+    message = f': {str(error).splitlines()[0]}' if str(error).strip() else ''
+    return shortened(f'{type(error).__name__}{message}{where}')
+
+
+class FailureReport:
+    """
+    One warning line for a failed callback, at most once a ``period`` s for each kind.
+
+    The callback's work is lost; the executor, and every other callback, goes on.
+    """
+
+    def __init__(self, logger, period=1.0):
+        self._logger = logger
+        self._period = period
+        self._logged = {}
+
+    def __call__(self, error):
+        """Log ``error`` (an Exception a callback raised), unless one like it just was."""
+        line = failure_line(error)
+        kind = (type(error).__name__, line[line.rfind(' (in '):])
+        now = time.monotonic()
+        if now - self._logged.get(kind, -float('inf')) >= self._period:
+            self._logged[kind] = now
+            self._logger.warning(f'a callback failed and was skipped; the node goes on: '
+                                 f'{line}')
+
+
+def spin_resiliently(executor, keep_going, report):
+    """
+    Spin ``executor`` while ``keep_going()``; a callback's exception is ``report``-ed.
+
+    KeyboardInterrupt and ExternalShutdownException end it, as does any exception once
+    ``keep_going()`` is False (a handle destroyed while it stops).
+    """
+    while keep_going():
+        try:
+            executor.spin_once()
+        except (KeyboardInterrupt, ExternalShutdownException):
+            raise
+        except Exception as error:  # noqa: B902 - whatever a peer's message set off
+            if not keep_going():
+                raise
+            report(error)
+
+
 def spin_until_shutdown(node):
-    """Spin ``node`` until Ctrl-C, SIGTERM or another end of the context; return quietly."""
+    """
+    Spin ``node`` until Ctrl-C, SIGTERM or another end of the context; return quietly.
+
+    A callback that raises is reported in one line (FailureReport), and the node goes on.
+    """
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        spin_resiliently(executor, node.context.ok, FailureReport(node.get_logger()))
     except (KeyboardInterrupt, ExternalShutdownException):
         ENDING.set()
     except Exception:  # noqa: B902 - rcl's own error, when a signal ends the context mid-wait
         if rclpy.ok():
             raise
         ENDING.set()
+    finally:
+        executor.shutdown(timeout_sec=0)
 
 
 def run_node(program, make_node, started=None, stopped=None):
@@ -100,5 +164,5 @@ def _quiet_once_ended(unraisable):
         sys.__unraisablehook__(unraisable)
 
 
-__all__ = ['init_or_report', 'LOG_LENGTH', 'run_node', 'shortened', 'spin_until_shutdown',
-           'StartupError']
+__all__ = ['failure_line', 'FailureReport', 'init_or_report', 'LOG_LENGTH', 'run_node', 'shortened', 'spin_resiliently',
+           'spin_until_shutdown', 'StartupError']
