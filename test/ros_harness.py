@@ -3,6 +3,7 @@
 import ctypes
 import os
 import signal
+import struct
 import subprocess
 import tempfile
 import time
@@ -234,3 +235,45 @@ def free_port():
     with socket.socket() as probe:
         probe.bind(('127.0.0.1', 0))
         return probe.getsockname()[1]
+
+
+class Cdr:
+    """
+    Little-endian CDR bytes written field by field, as a peer of another release writes them.
+
+    ``put('i', ...)`` writes int32s, ``'I'`` uint32s, ``'f'`` float32s, ``'d'`` float64s,
+    ``'?'`` booleans, each aligned to its size from after the 4-byte encapsulation, as rmw's
+    serializer aligns them.
+    """
+
+    def __init__(self):
+        self.data = bytearray(b'\x00\x01\x00\x00')
+
+    def put(self, kind, *values):
+        size = struct.calcsize(kind)
+        for value in values:
+            self.data += bytes(-(len(self.data) - 4) % size) + struct.pack(f'<{kind}', value)
+        return self
+
+    def string(self, *texts):
+        for text in texts:
+            encoded = text.encode() + b'\x00'
+            self.put('I', len(encoded))
+            self.data += encoded
+        return self
+
+
+def humble_cube_array(at=(0.4, 0.0, 0.2), edge=0.1, frame_id='world'):
+    """
+    Return the CDR of a MarkerArray of one CUBE as a Humble peer sends it.
+
+    Humble's Marker has no texture_resource, texture, uv_coordinates or mesh_file, so in
+    Jazzy's and Kilted's layout these bytes do not unpack.
+    """
+    cdr = Cdr().put('I', 1)  # one marker
+    cdr.put('i', 0).put('I', 0).string(frame_id)  # header
+    cdr.string('humble').put('i', 0, 1, 0)  # ns, id, type CUBE, action ADD
+    cdr.put('d', *at, 0.0, 0.0, 0.0, 1.0, edge, edge, edge)  # pose, scale
+    cdr.put('f', 1.0, 0.0, 0.0, 1.0).put('i', 0).put('I', 0).put('?', False)  # colour ...
+    cdr.put('I', 0, 0).string('', '').put('?', False)  # points, colors, text, mesh ...
+    return bytes(cdr.data)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from rclpy.action import ActionClient
 from rclpy.node import Node
-from ros_harness import Probe, Simulator
+from ros_harness import Cdr, Probe, Simulator
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -280,3 +280,21 @@ def test_the_controllers_joint_trajectory_topic_moves_the_robot(moveit):
     # controller_state runs with it, as JTC's does: the reference leads to 0.3
     references = [state.reference.positions[3] for state in moveit.states]
     assert len(references) >= 10 and 0.0 < references[len(references) // 2] < 0.3
+
+
+@pytest.mark.parametrize('topic', ['joint_trajectory',
+                                   'joint_trajectory_controller/joint_trajectory'])
+def test_bytes_that_do_not_unpack_are_refused_and_goals_and_trajectories_go_on(moveit, puma,
+                                                                                  topic):
+    """28 bytes that count one point, then end: they once ended the trajectory thread."""
+    publisher = moveit.node.create_publisher(JointTrajectory, topic, 10)
+    assert moveit.probe.spin_until(lambda: publisher.get_subscription_count() > 0)
+    publisher.publish(bytes(Cdr().put('i', 0).put('I', 0).string('').put('I', 0, 1).data))
+    assert moveit.probe.spin_until(lambda: 'joint_trajectory refused: not a trajectory_msgs/'
+                                   'JointTrajectory' in puma.stderr()), puma.stderr()[-2000:]
+    status, result = moveit.run(goal_of(PUMA.joint_names, [(0.2, [0.1] * 6, [], [])]))
+    assert status == GoalStatus.STATUS_SUCCEEDED, result.error_string
+    publisher.publish(JointTrajectory(joint_names=['joint4'], points=[JointTrajectoryPoint(
+        positions=[0.3], time_from_start=duration(0.2))]))
+    assert moveit.probe.spin_until(lambda: moveit.probe.states[-1].position[3] == 0.3)
+    assert 'Traceback' not in puma.stderr()

@@ -9,6 +9,7 @@ import math
 
 from geometry_msgs.msg import Point, Pose
 import numpy as np
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
 from visualization_msgs.msg import Marker
 
@@ -175,6 +176,19 @@ def markers_in_view(arrays):
 
 
 # ---------------------------------------------------------------------- trajectories
+def unpacked(serialized, message_type):
+    """
+    Return serialized (CDR) bytes as a message of ``message_type``, or None if they are not.
+
+    rclpy raises its own RMWError for bytes that end too soon or hold another layout (a
+    message of another ROS release), and a UnicodeDecodeError for a string that is no UTF-8.
+    """
+    try:
+        return deserialize_message(serialized, message_type)
+    except Exception:  # noqa: B902 - RMWError is rclpy's private type, and varies by distro
+        return None
+
+
 def trajectory_point_count(serialized):
     """
     Return how many points a serialized trajectory_msgs/JointTrajectory has, or None.
@@ -231,5 +245,4 @@ def trajectory_arrays(message):
 __all__ = ['answer_trigger', 'delete_all_marker', 'fill_pose', 'MARKER_KIND_NAMES', 'MARKER_TYPES',
            'marker_from_spec', 'markers_in_view', 'matrix_to_pose', 'pose_to_matrix',
            'spec_from_marker', 'stamp_seconds', 'trajectory_arrays', 'trajectory_point_count',
-           'transform_message',
-           'update_marker']
+           'transform_message', 'unpacked', 'update_marker']

@@ -20,12 +20,11 @@ import time
 import numpy as np
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from trajectory_msgs.msg import JointTrajectory
 
 from .compat import quiet_publisher, quiet_subscription, take_queued
-from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count
+from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count, unpacked
 from .helper import HelperThread
 from .qos import DEFAULT_DEPTH
 from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_VALUES, Trajectory,
@@ -170,7 +169,11 @@ class TrajectoryServer:
         if problem:
             self._log('joint_trajectory refused', problem)
             return None
-        message = deserialize_message(serialized, JointTrajectory)
+        message = unpacked(serialized, JointTrajectory)
+        if message is None:
+            self._log('joint_trajectory refused', 'not a trajectory_msgs/JointTrajectory of '
+                      'this ROS release in CDR')
+            return None
         if not message.points:
             return EMPTY
         return trajectory_arrays(message), message.header.stamp
