@@ -18,6 +18,7 @@ from typing import Any, Callable, Optional
 
 import numpy as np
 
+from .collision import SMALLEST_OBSTACLE
 from .kinematics import CONVENTIONS, matrix_to_rpy, xyz_rpy_to_transform
 from .motion import velocity_limits
 from .robot import JOINT_TYPES, MAX_JOINTS, REVOLUTE, Robot, STANDARD
@@ -180,6 +181,9 @@ def tolerance(name, value):
 
 COLLISION_CHECKS = ('off', 'warn', 'stop')
 MAX_LINK_RADIUS = 1.0  # m
+# m: a protective stop checks a move at steps of the radius, so a thinner link would make
+# a sweep of millions of steps; the thinnest obstacle the cell holds is as thin
+SMALLEST_LINK_RADIUS = SMALLEST_OBSTACLE
 
 
 def collision_mode(value):
@@ -196,8 +200,9 @@ def link_radius(name, value):
     if not (_is_number(value) and math.isfinite(value) and 0.0 <= value <= MAX_LINK_RADIUS):
         return (f"{name} must be a number of m from 0 (from the robot's size) to "
                 f'{MAX_LINK_RADIUS:g}, got {value!r}')
-    if 0.0 < value < SMALLEST_NUMBER:
-        return f'{name} must be 0 or at least {SMALLEST_NUMBER:g} m'
+    if 0.0 < value < SMALLEST_LINK_RADIUS:
+        return (f"{name} must be 0 (from the robot's size) or at least "
+                f'{SMALLEST_LINK_RADIUS:g} m, got {value!r}')
     return None
 
 
@@ -356,7 +361,7 @@ def parameter_table():
                       'the plane z = 0 of frame_id is solid (the bodies of frame 0 excepted)',
                       flag, 'false'),
         ParameterSpec('link_radius', 'double', 0.0,
-                      'radius of the link capsules (m, up to 1): drawn, in the URDF and '
+                      'radius of the link capsules (m, 0.0001 to 1): drawn, in the URDF and '
                       "checked; 0 = 1.25% of the robot's size (taken on ~/set)", link_radius,
                       '0', dynamic_typing=True),
         ParameterSpec('workspace_collision_free', 'bool', False,

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 from rclpy.action import ActionClient
 from rclpy.node import Node
-from ros_harness import end_with_parent, LATCHED, Probe, Simulator
+from ros_harness import Cdr, end_with_parent, humble_cube_array, LATCHED, Probe, Simulator
 from std_msgs.msg import Float64
 from test_trajectory_action import duration
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -199,6 +199,53 @@ def test_a_goal_through_an_obstacle_is_aborted_as_path_tolerance_violated(cell):
     assert smallest(q) >= 0.0 and 0.0 < q[1] < RAISED[1]
 
 
+BEYOND = np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0])  # the upper arm past the sphere, clear
+
+
+def test_home_stopped_short_by_a_protective_stop_answers_where_and_why(cell):
+    cell.add_sphere()
+    cell.probe.send([], BEYOND)  # through the sphere, with collisions only warned of
+    cell.settle(BEYOND)
+    assert cell.probe.set_parameters(collision_check='stop')[0].successful
+    answer = cell.probe.call('home')
+    q = cell.settle()
+    assert smallest(q) >= 0.0 and 0.5 < q[1] < BEYOND[1]  # short of the sphere, on its side
+    assert not answer.success
+    assert answer.message.startswith(f'home: stopped short at joint1=0, joint2={q[1]:.6g}, ')
+    assert 'by a protective stop, link3 and obstacle cell/4' in answer.message
+    assert answer.message.endswith('ahead; the target was joint1=0, joint2=0, joint3=0, '
+                                   'joint4=0, joint5=0, joint6=0')
+    cell.probe.send([], BEYOND)
+    cell.settle(BEYOND)
+    answer = cell.probe.call('random')  # a draw clear of the sphere, whose path may not be
+    assert answer.message.startswith('random: ' if answer.success else 'random: stopped short')
+
+
+def test_set_under_a_protective_stop_refuses_a_robot_whose_home_is_in_an_obstacle(cell):
+    cell.add_sphere()
+    cell.probe.send([], BEYOND)
+    cell.settle(BEYOND)
+    on_home = sphere_marker(marker_id=5, at=(0.4, 0.0, 0.05))
+    pose = np.eye(4)
+    pose[:3, 3] = (0.4, 0.0, 0.05)
+    deepest = CollisionChecker(BodyModel(PUMA), obstacles=[Obstacle(
+        'cell/5', SPHERE, pose, (SPHERE_DIAMETER,) * 3)]).clearance(PUMA.frames(PUMA.home)).closest
+    assert deepest.distance < 0.0
+    cell.publish(on_home)
+    assert cell.probe.set_parameters(collision_check='stop')[0].successful
+    cell.probe.spin_for(0.3)
+    answer = cell.probe.call('set')
+    assert not answer.success
+    assert answer.message == ('set refused, the running robot is unchanged: under '
+                              f'collision_check stop, its home would put {deepest.first} and '
+                              f'obstacle cell/5, {-1e3 * deepest.distance:.1f} mm deep')
+    cell.probe.spin_for(0.3)
+    assert np.array_equal(cell.settle(), BEYOND)
+    assert cell.probe.set_parameters(collision_check='warn')[0].successful
+    assert cell.probe.call('set').success  # warned of, not stopped
+    cell.settle(PUMA.home)
+
+
 def random_answer(probe):
     """Call ~/random; return the configuration it answers with."""
     answer = probe.call('random')
@@ -208,7 +255,7 @@ def random_answer(probe):
 
 
 def test_random_draws_configurations_clear_of_the_obstacles(cell):
-    assert cell.probe.set_parameters(collision_check='stop')[0].successful
+    # warned of, so that the robot goes straight there: under a stop the way may be blocked
     cell.publish(sphere_marker(diameter=0.6))  # a third of the Puma's reach
     cell.probe.spin_for(0.3)
     free = checker(with_sphere=False)
@@ -224,7 +271,7 @@ def test_random_draws_configurations_clear_of_the_obstacles(cell):
 def test_random_draws_configurations_off_the_floor(sim):
     # the UR5 stands on the floor: its first link, along joint 1, is spared. In a namespace
     # of its own, apart from the module's Puma.
-    node, probe = sim(namespace='/ur5', preset='ur5', collision_check='stop',
+    node, probe = sim(namespace='/ur5', preset='ur5', collision_check='warn',
                       collision_floor=True)
     floor = CollisionChecker(BodyModel(node.robot), floor=True)
     for _ in range(5):
@@ -274,10 +321,23 @@ def test_a_full_cell_refuses_a_new_obstacle_unread_and_still_takes_a_replacement
                                  pytest.approx(smallest(q), abs=1e-12), 10.0)
 
 
+def test_bytes_that_do_not_unpack_are_refused_and_the_node_takes_the_next_cell(cell, puma):
+    """A truncated array and a Humble peer's Marker (another layout) once ended the node."""
+    for serialized in (bytes(Cdr().put('I', 1).data), humble_cube_array()):
+        cell.obstacles.publish(serialized)
+    assert cell.probe.spin_until(lambda: 'obstacles refused: not a visualization_msgs/'
+                                 'MarkerArray' in puma.stderr(), 10.0), puma.stderr()[-2000:]
+    assert puma.process.poll() is None
+    cell.add_sphere()
+    assert 'Traceback' not in puma.stderr()
+
+
 def test_the_collision_parameters_refuse_what_they_cannot_be(cell):
     for values, reason in (({'collision_check': 'Stop'}, "'off', 'warn' or 'stop'"),
                            ({'link_radius': 5.0}, 'link_radius must be a number of m'),
-                           ({'link_radius': math.nan}, 'link_radius must be a number of m')):
+                           ({'link_radius': math.nan}, 'link_radius must be a number of m'),
+                           ({'link_radius': 2.2250738585072014e-308}, 'or at least 0.0001 m'),
+                           ({'link_radius': 9e-5}, 'or at least 0.0001 m')):
         result, = cell.probe.set_parameters(**values)
         assert not result.successful and reason in result.reason
 

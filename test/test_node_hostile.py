@@ -26,7 +26,7 @@ from rcl_interfaces.msg import Parameter as ParameterMessage, ParameterType, Par
 from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 import rclpy
 from rclpy.action import ActionClient
-from ros_harness import Probe, Simulator
+from ros_harness import Cdr, humble_cube_array, Probe, Simulator
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
@@ -100,9 +100,19 @@ obstacle_marker = st.tuples(st.integers(0, 12), st.integers(0, 4), st.sampled_fr
 obstacles = st.tuples(st.just('obstacles'), st.lists(obstacle_marker, max_size=6))
 obstacle_flood = st.tuples(st.just('obstacle flood'), st.integers(100, 1500))
 cancel = st.tuples(st.just('cancel'), st.binary(min_size=16, max_size=16))
+# Bytes on every subscription the node unpacks itself: any, after a CDR encapsulation, and
+# the ones that once ended it (a count and nothing after; a Humble peer's Marker).
+RAW_TOPICS = ('obstacles', 'joint_trajectory', 'joint_trajectory_controller/joint_trajectory')
+raw_bytes = st.tuples(st.just('raw'), st.tuples(st.sampled_from(RAW_TOPICS), st.one_of(
+    st.binary(max_size=64).map(lambda tail: b'\x00\x01\x00\x00' + tail), st.binary(max_size=32),
+    st.sampled_from([bytes(Cdr().put('I', 1).data), humble_cube_array(),
+                     bytes(Cdr().put('i', 0).put('I', 0).string('').put('I', 0, 1).data)]))))
+# The thinnest and thickest links, taken by ~/set and swept under a protective stop.
+link_radius = st.tuples(st.just('radius'), st.sampled_from(
+    [2.2250738585072014e-308, 5e-324, 1e-300, 9.99e-5, 1e-4, 1e-3, 1.0, 1.0001, 1e300]))
 actions = st.lists(st.one_of(set_parameter, repeated_preset, call_service, joint_command,
                              target_pose, trajectory, goal, goal_flood, cancel, obstacles,
-                             obstacle_flood),
+                             obstacle_flood, raw_bytes, link_radius),
                    min_size=1, max_size=5)
 
 
@@ -166,6 +176,9 @@ class Peer(Probe):
         self.follow = ActionClient(self.node, FollowJointTrajectory, FOLLOW)
         self.cancels = self.node.create_client(CancelGoal, f'{FOLLOW}/_action/cancel_goal')
         self.obstacles = self.node.create_publisher(MarkerArray, 'obstacles', OBSTACLES)
+        self.raw = {topic: self.obstacles if topic == 'obstacles' else
+                    self.node.create_publisher(JointTrajectory, topic, 10)
+                    for topic in RAW_TOPICS}
         self.parameters = self.node.create_client(SetParameters, 'dh_sim_node/set_parameters')
         self.atomically = self.node.create_client(SetParametersAtomically,
                                                   'dh_sim_node/set_parameters_atomically')
@@ -206,6 +219,16 @@ class Peer(Probe):
         elif kind in ('obstacles', 'obstacle flood'):
             self.obstacles.publish(MarkerArray(markers=obstacle_markers(detail)
                                                if kind == 'obstacles' else cube_flood(detail)))
+        elif kind == 'raw':
+            topic, serialized = detail
+            self.raw[topic].publish(serialized)
+        elif kind == 'radius':
+            self.act('parameters', [('collision_check', ParameterValue(
+                type=ParameterType.PARAMETER_STRING, string_value='stop')), (
+                'link_radius', ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                              double_value=detail))])
+            self.act('call', 'set')
+            self.act('command', (['joint2', 'joint3'], [0.5, -0.5]))
         elif kind == 'call':
             future = self.call_async(detail)
             assert self.spin_until(future.done, 60.0), f'~/{detail} unanswered'

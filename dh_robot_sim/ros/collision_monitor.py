@@ -12,12 +12,11 @@ import math
 import time
 
 import numpy as np
-from rclpy.serialization import deserialize_message
 from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker, MarkerArray
 
 from .compat import quiet_publisher, quiet_subscription
-from .conversions import obstacle_from_marker
+from .conversions import obstacle_from_marker, unpacked
 from .qos import DEFAULT_DEPTH, OBSTACLES
 from ..collision import CHECK_BUDGET, CollisionChecker, ObstacleSet, sweep
 from ..parameters import collision_mode
@@ -110,6 +109,20 @@ class CollisionMonitor:
         before = self.distances if self._q is start else None
         return sweep(self.robot, checker, start, end, before)
 
+    def collision_at(self, model, q):
+        """
+        Return the deepest Contact of ``model`` (a BodyModel) at ``q``, under a stop; or None.
+
+        None too when no pair of it overlaps, or collisions are not stopped: what a robot
+        about to be installed at ``q`` would be let into.
+        """
+        if self.mode != 'stop':
+            return None
+        checker = CollisionChecker(model, floor=self._floor, obstacles=self.obstacles.values())
+        distances = checker.distances(model.robot.frames(q))
+        overlapping, _ = checker.overlaps(distances)
+        return checker.contact(distances, int(overlapping[0])) if len(overlapping) else None
+
     def observe(self, q, distances=None):
         """
         Take the node's new configuration ``q``; check it unless ``distances`` are known.
@@ -198,7 +211,12 @@ class CollisionMonitor:
                 f'a message of {size:,} bytes, more than the {MAX_OBSTACLE_BYTES:,} '
                 f'(about {MAX_OBSTACLE_BYTES // 232} solids) one may have'))
             return
-        markers = deserialize_message(serialized, MarkerArray).markers
+        markers = unpacked(serialized, MarkerArray)
+        if markers is None:
+            self._warn('obstacles refused', 'not a visualization_msgs/MarkerArray of this ROS '
+                       'release in CDR (a Humble Marker lacks texture and mesh_file)')
+            return
+        markers = markers.markers
         refusals = []
         for marker in markers:
             key = (marker.ns, marker.id)

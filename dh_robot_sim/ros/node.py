@@ -238,16 +238,20 @@ class DhSimNode(Node):
             self._fill_table(values)
 
     # ------------------------------------------------------------------ robot and state
-    def _install(self, robot, parameters):
-        """Make ``robot`` (built from ``parameters``) the simulated robot, at home; publish it."""
+    def _install(self, robot, parameters, bodies=None):
+        """
+        Make ``robot`` (built from ``parameters``) the simulated robot, at home; publish it.
+
+        ``bodies``: its BodyModel, when already made (from link_radius).
+        """
         self.robot = robot
         self._workspace.clear(self._frame_id)
         self._state.install(robot)
         self._installed_parameters = parameters
         self.q = robot.home.copy()
         self._motion.stop()
-        self._link_radius = float(self._value('link_radius')) or None
-        self._bodies = BodyModel(robot, self._link_radius)  # for markers, URDF and checks
+        # for markers, URDF and checks
+        self._bodies = bodies or BodyModel(robot, float(self._value('link_radius')) or None)
         # Each of the URDF, the markers and /tf_static of 100 joints is up to 13 ms of
         # Python: they go out from turns of their own, after this state.
         self._later.run('description', self._publish_description)
@@ -296,22 +300,28 @@ class DhSimNode(Node):
         self._state_timer.reset()
 
     def _command_to(self, q):
-        """Take ``q`` (inside the limits) as the new target: at once, or at the speed limits."""
+        """
+        Take ``q`` (inside the limits) as the new target: at once, or at the speed limits.
+
+        Return the Contact a protective stop halted the robot before, or None: the robot
+        is at ``q`` or on its way there.
+        """
         if self._motion.command(q):
             self._wake_motion()
-            return
-        self._go(q)
+            return None
+        return self._go(q)
 
     def _go(self, q):
         """
-        Move straight to ``q``, as far as a protective stop allows; return whether stopped.
+        Move straight to ``q``, as far as a protective stop allows.
 
-        A move too long to check at once goes on at the next motion steps.
+        Return the Contact that stopped the robot short, or None. A move too long to check
+        at once goes on at the next motion steps.
         """
         guarded = self._collisions.guard(self.q, q)
         if guarded is None:
             self._move_to(q)
-            return False
+            return None
         if guarded.blocked is not None:
             self._protective_stop(guarded.blocked)
         elif not guarded.complete:
@@ -319,7 +329,7 @@ class DhSimNode(Node):
             self._wake_motion()
         if not np.array_equal(guarded.q, self.q):
             self._move_to(guarded.q, guarded.distances)
-        return guarded.blocked is not None
+        return guarded.blocked
 
     def _protective_stop(self, contact):
         """Stop before a collision: motion dropped, a goal aborted, the pair named."""
@@ -465,7 +475,7 @@ class DhSimNode(Node):
         q, done = self._motion.step(self.q, now, self.robot.lower, self.robot.upper)
         if not np.array_equal(q, self.q):
             # a move too long to check at once goes on: the motion has a goal again
-            done = self._go(q) or not self._motion.moving
+            done = self._go(q) is not None or not self._motion.moving
         last, self._last_step = self._last_step, now
         self._trajectories.step(now, self._motion.period if last is None else now - last)
         if done and self._motion_timer is not None:
@@ -476,8 +486,7 @@ class DhSimNode(Node):
     def _on_home(self, request, response):
         """~/home: move to the home configuration."""
         self._take_over('~/home')
-        self._command_to(self.robot.home.copy())
-        return answer_trigger(response, True, f'home: {self._describe(self.robot.home)}')
+        return self._answer_move(response, 'home', self.robot.home.copy())
 
     def _on_random(self, request, response):
         """~/random: move to a configuration drawn uniformly inside the limits, collision-free."""
@@ -486,8 +495,24 @@ class DhSimNode(Node):
             return answer_trigger(response, False, 'random: no collision-free configuration '
                                   f'in {self._collisions.draws()} draws; the robot stays')
         self._take_over('~/random')
-        self._command_to(q)
-        return answer_trigger(response, True, f'random: {self._describe(q)}')
+        return self._answer_move(response, 'random', q)
+
+    def _answer_move(self, response, service, q):
+        """
+        Command ``q`` and answer ~/``service`` with what happened.
+
+        Success with q once there; with "heading for" q while it moves at the speed limits;
+        failure, with where the robot stopped and the pair ahead, after a protective stop.
+        """
+        stopped = self._command_to(q)
+        if stopped is not None:
+            return answer_trigger(response, False, shortened(
+                f'{service}: stopped short at {self._describe(self.q)} by a protective stop, '
+                f'{describe_contact(stopped)} ahead; the target was {self._describe(q)}'))
+        if np.array_equal(self.q, q):
+            return answer_trigger(response, True, f'{service}: {self._describe(q)}')
+        return answer_trigger(response, True, shortened(
+            f'{service}: heading for {self._describe(q)} at the joint speed limits'))
 
     def _on_set(self, request, response):
         """~/set, the seed's Set button: build the robot from the parameters and go home."""
@@ -499,13 +524,18 @@ class DhSimNode(Node):
             problem = root_link_problem(robot, self._frame_id)
             if problem:
                 raise ValueError(problem)
+            bodies = BodyModel(robot, float(self._value('link_radius')) or None)
+            contact = self._collisions.collision_at(bodies, robot.home)
+            if contact is not None:
+                raise ValueError(f'under collision_check stop, its home would put '
+                                 f'{describe_contact(contact)}')
         except ValueError as error:
             kind = 'set refused, the running robot is unchanged'
             self._warn(kind, error)
             return answer_trigger(response, False, shortened(f'{kind}: {error}'))
         self._take_over('~/set')
         self._motion.set_limits(limits)
-        self._install(robot, parameters)
+        self._install(robot, parameters, bodies)
         detail = f'{robot!r}, home {self._describe(self.q)}'
         self._info('set', detail)
         return answer_trigger(response, True, f'set: {detail}')
