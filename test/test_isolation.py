@@ -33,7 +33,7 @@ def test_a_node_ends_when_the_test_process_that_started_it_is_killed():
     script = ('import sys, time\nsys.path.insert(0, %r)\nfrom ros_harness import Simulator\n'
               'simulator = Simulator("-p", "preset:=planar_3r")\n'
               'print(simulator.process.pid, flush=True)\ntime.sleep(60)\n' % HERE)
-    parent = subprocess.Popen([sys.executable, '-c', script], stdout=subprocess.PIPE,
+    parent = subprocess.Popen([sys.executable, '-P', '-c', script], stdout=subprocess.PIPE,
                               text=True)
     node_pid = int(parent.stdout.readline())
     try:

@@ -3,7 +3,9 @@
 import io
 import os
 import pickle
+import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -11,8 +13,9 @@ from builtin_interfaces.msg import Time
 from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.bodies import BodyModel
 from dh_robot_sim.collision import self_collision_free
-from dh_robot_sim.ros.workspace_worker import (make_cloud, worker_command, WORKER_NICENESS,
-                                               WorkerEnded, WorkspaceWorker)
+from dh_robot_sim.ros.workspace_worker import (LENGTH_BYTES, make_cloud, module_path,
+                                               REPLY_TIMEOUT, worker_command, WORKER_NICENESS,
+                                               WorkerEnded, WorkerSilent, WorkspaceWorker)
 from dh_robot_sim.workspace import height_colours, sample_workspace
 import numpy as np
 import pytest
@@ -134,14 +137,15 @@ def test_stop_ends_a_dense_cloud_at_once_and_no_request_after_it_starts_one(work
     assert worker._process is None
 
 
-def run_worker(node_pid, requests):
+def run_worker(node_pid, requests, cwd=None):
     """Run a worker process for ``node_pid`` on ``requests``; return (code, replies, stderr)."""
     feed = b''.join(pickle.dumps(r) for r in requests)
     done = subprocess.run(worker_command(node_pid), input=feed, capture_output=True,
-                          timeout=60.0)
+                          timeout=60.0, cwd=cwd)
     replies, stream = [], io.BytesIO(done.stdout)
     while stream.tell() < len(done.stdout):
-        replies.append(pickle.load(stream))
+        length = int.from_bytes(stream.read(LENGTH_BYTES), 'little')
+        replies.append(pickle.loads(stream.read(length)))
     return done.returncode, replies, done.stderr.decode()
 
 
@@ -161,8 +165,46 @@ def test_a_worker_that_cannot_import_says_so_in_one_line(tmp_path):
     hidden = tmp_path / 'rclpy'
     hidden.mkdir()
     (hidden / '__init__.py').write_text("raise ImportError('hidden')\n")
-    done = subprocess.run(worker_command(os.getpid()), input=b'', capture_output=True,
-                          timeout=60.0, env=dict(os.environ, PYTHONPATH=str(tmp_path)))
+    done = subprocess.run(worker_command(os.getpid(), [str(tmp_path), *module_path()]),
+                          input=b'', capture_output=True, timeout=60.0)
     assert done.returncode == 1 and done.stdout == b''
     assert done.stderr.decode().splitlines() == [
         'dh_sim_node ~/workspace worker: cannot start, hidden']
+
+
+def test_a_worker_runs_no_code_from_its_working_folder_its_user_site_or_pythonpath(tmp_path,
+                                                                                   monkeypatch):
+    """A numpy.py in a shared working folder, such as /tmp, once ran as the node's user."""
+    planted = tmp_path / 'planted'
+    version = f'python{sys.version_info.major}.{sys.version_info.minor}'
+    for folder in ('cwd', f'user/lib/{version}/site-packages', 'pythonpath'):
+        (tmp_path / folder).mkdir(parents=True)
+        for module in ('numpy', 'rclpy', 'dh_robot_sim', 'pickle', 'json'):
+            (tmp_path / folder / f'{module}.py').write_text(
+                f"open({str(planted)!r}, 'a').write('{folder} {module}\\n')\n")
+    monkeypatch.chdir(tmp_path / 'cwd')
+    monkeypatch.setenv('PYTHONPATH', str(tmp_path / 'pythonpath'))
+    monkeypatch.setenv('PYTHONUSERBASE', str(tmp_path / 'user'))
+    monkeypatch.syspath_prepend('')  # as a `python -c` parent has it
+    assert str(tmp_path / 'cwd') not in module_path() and '' not in module_path()
+    code, replies, err = run_worker(os.getpid(), [request(BodyModel(load_preset('scara')))],
+                                    cwd=tmp_path / 'cwd')
+    assert (code, [reply[0] for reply in replies], err) == (0, ['cloud'], '')
+    assert not planted.exists(), planted.read_text()
+    assert worker_command(1)[1] == '-I'
+
+
+def test_a_worker_that_stops_answering_is_given_up_after_its_time_and_replaced(worker):
+    bodies = BodyModel(load_preset('scara'))
+    worker.cloud(bodies, 10, 1, 1.0, 'world', Time(), False)
+    stalled = worker._process
+    worker.timeout = 1.0
+    os.kill(stalled.pid, signal.SIGSTOP)
+    start = time.monotonic()
+    with pytest.raises(WorkerSilent):
+        worker.cloud(bodies, 10, 1, 1.0, 'world', Time(), False)
+    assert 1.0 <= time.monotonic() - start < 5.0
+    assert stalled.poll() is not None  # killed and reaped
+    worker.timeout = REPLY_TIMEOUT
+    description, _ = worker.cloud(bodies, 10, 1, 1.0, 'world', Time(), False)
+    assert description.startswith('10 samples') and worker._process is not stalled

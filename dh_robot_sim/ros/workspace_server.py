@@ -14,7 +14,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .conversions import answer_trigger, delete_all_marker
 from .helper import HelperStopped, HelperThread
-from .workspace_worker import WorkerEnded, WorkspaceWorker
+from .workspace_worker import WorkerEnded, WorkerSilent, WorkspaceWorker
 
 
 class WorkspaceServer:
@@ -59,6 +59,10 @@ class WorkspaceServer:
             description, cloud = self._worker.cloud(
                 bodies, samples, int(self._rng.integers(2 ** 63)), size, frame_id, stamp,
                 collision_free)
+        except WorkerSilent:
+            return answer_trigger(response, False, 'workspace failed: its worker process gave '
+                                  f'no answer within {self._worker.timeout:g} s and was '
+                                  'stopped; call again')
         except WorkerEnded:
             if self._helper.stopping.is_set():
                 raise HelperStopped()
