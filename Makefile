@@ -62,7 +62,7 @@ run: build
 	$(ENV) && exec install/dh_robot_sim/lib/dh_robot_sim/dh_sim_run --preset $(ROBOT) \
 		--port $(PORT)
 
-# Figures (printed, never asserted): see the README's Performance table.
+# Figures (printed, never asserted): see doc/performance.md.
 BENCHMARKS := fk ik latency throughput markers stall panel controller collision
 # Checks that pass or fail: the long versions here, the short ones in CI (make checks).
 CHECKS := soak many restart
@@ -74,7 +74,7 @@ checks: build
 	$(ENV) && python bench/soak.py --short && python bench/many.py --short \
 		&& python bench/restart.py
 
-# The README's pictures, made with dh_sim_snapshot itself.
+# The pictures of README.md and doc/, made with dh_sim_snapshot itself.
 SEED_PRESETS := default puma560 example1 example2 example3
 SNAPSHOT := install/dh_robot_sim/lib/dh_robot_sim/dh_sim_snapshot --width 800 --height 520
 pictures: build
@@ -87,8 +87,8 @@ pictures: build
 	$(ENV) && $(SNAPSHOT) --preset panda --output doc/images/panda.png
 	$(ENV) && python doc/panel_picture.py doc/images/panel.png
 
-# Generated files: config/<preset>.yaml (from config/robots/) and the README's parameter
-# table (from dh_robot_sim/parameters.py); tests fail while they differ from their sources.
+# Generated files: config/<preset>.yaml (from config/robots/) and the parameter table of
+# doc/interface.md (from dh_robot_sim/parameters.py); tests fail while they differ from them.
 params: $(STAMP)
 	source $(VENV)/bin/activate && python doc/generate.py
 

@@ -62,7 +62,7 @@ QUIET = 1.0  # s of the baseline window
 AFTER = 0.3  # s watched after an operation has answered
 GOAL = 0.05
 # Unpacked by rclpy, in one call holding the interpreter's lock, before the node can look
-# at them (the README's 'What is left'): {row name's start: its size, in the unit named}.
+# at them (doc/security.md's 'What is left'): {row name's start: its size, in the unit named}.
 UNBOUNDED = {'joint_commands': (8.0, 'MB'),
              'set_parameters_atomically, preset 3,000': (3.0, '1,000 parameters')}
 

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 import yaml
 
-README = os.path.join(os.path.dirname(__file__), '..', 'README.md')
+# the page that holds the generated parameter table (doc/generate.py writes it)
+INTERFACE = os.path.join(os.path.dirname(__file__), '..', 'doc', 'interface.md')
 
 
 def fresh_problem(name, value):
@@ -37,10 +38,10 @@ def test_the_table_holds_every_robot_parameter():
     assert set(ROBOT_PARAMETERS) <= set(PARAMETER_SPECS)
 
 
-def test_the_readme_parameter_table_is_the_generated_one():
-    with open(README, encoding='utf-8') as stream:
-        readme = stream.read()
-    assert parameters_markdown() in readme
+def test_the_interface_pages_parameter_table_is_the_generated_one():
+    with open(INTERFACE, encoding='utf-8') as stream:
+        page = stream.read()
+    assert parameters_markdown() in page
     assert parameters_markdown(parameter_table()) == parameters_markdown()
     rows = re.findall(r'^\| `(\w+)` \|', parameters_markdown(), flags=re.MULTILINE)
     assert rows == [spec.name for spec in PARAMETERS]
