@@ -343,8 +343,8 @@ def test_the_collision_parameters_refuse_what_they_cannot_be(cell):
 
 
 def readme_cell_block():
-    """Return the README's python block that publishes a cell."""
-    with open(os.path.join(os.path.dirname(__file__), '..', 'README.md'),
+    """Return doc/collisions.md's python block that publishes a cell."""
+    with open(os.path.join(os.path.dirname(__file__), '..', 'doc', 'collisions.md'),
               encoding='utf-8') as stream:
         text = stream.read()
     section = text[text.index('### Bodies and collisions'):]
