@@ -1,20 +1,74 @@
 """
-The tolerances of a FollowJointTrajectory goal, as control_msgs defines them.
+The tolerances of a FollowJointTrajectory goal, as control_msgs defines them, and its judging.
 
 A goal gives per-joint path and goal tolerances (position and velocity) and a goal time
 tolerance; 0 takes the node's default, -1 (any negative value of control_msgs' "erase")
 means no check. Plain data here: the action server turns messages into these arrays.
+The judging is pure functions of the errors, as joint_trajectory_controller keeps
+check_state_tolerance_per_joint in its tolerances.hpp; a goal's end is a Verdict, named
+as control_msgs' Result codes are.
 """
 
+import enum
 import math
 
 import numpy as np
+
+from .motion import TrajectoryRefused
+from .robot import repeated_names
 
 NO_CHECK = math.inf
 
 
 class ToleranceRefused(ValueError):
     """A goal's tolerance cannot be used; the message says which joint and why."""
+
+
+class JointsRefused(TrajectoryRefused):
+    """A goal's joints are unknown, repeated or missing: control_msgs' INVALID_JOINTS."""
+
+
+class Verdict(enum.Enum):
+    """How a goal ended; each but CANCELED is the name of a control_msgs Result code."""
+
+    SUCCESSFUL = enum.auto()
+    CANCELED = enum.auto()
+    INVALID_GOAL = enum.auto()
+    INVALID_JOINTS = enum.auto()
+    PATH_TOLERANCE_VIOLATED = enum.auto()
+    GOAL_TOLERANCE_VIOLATED = enum.auto()
+
+    @property
+    def status(self):
+        """Return the goal's final status: 'succeeded', 'canceled' or 'aborted'."""
+        return {'SUCCESSFUL': 'succeeded', 'CANCELED': 'canceled'}.get(self.name, 'aborted')
+
+
+def refusal_verdict(refusal):
+    """Return the Verdict of a goal refused with ``refusal``: by its class, never its words."""
+    return Verdict.INVALID_JOINTS if isinstance(refusal, JointsRefused) else Verdict.INVALID_GOAL
+
+
+def goal_joints_problem(robot_joints, names, allow_partial):
+    """
+    Raise JointsRefused if a goal's ``names`` are not joints of the robot, each once.
+
+    ``robot_joints``: the robot's joint names in order; ``allow_partial``: whether a goal
+    may leave some of them out (allow_partial_joints_goal).
+    """
+    known = set(robot_joints)
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise JointsRefused(f"unknown joint(s) {', '.join(unknown)}")
+    repeated = repeated_names(names)
+    if repeated:
+        raise JointsRefused(f"joint(s) named twice: {', '.join(repeated)}")
+    if not allow_partial:
+        given = set(names)
+        missing = [name for name in robot_joints if name not in given]
+        if missing:
+            raise JointsRefused(f"joint(s) {', '.join(missing)} missing "
+                                '(allow_partial_joints_goal is false)')
 
 
 def tolerance_value(value, default, where):
@@ -87,4 +141,38 @@ def first_violation(names, tolerance, error, field):
             f'(tolerance {float(tolerance[i]):.6g})')
 
 
-__all__ = ['first_violation', 'NO_CHECK', 'tolerance_value', 'ToleranceRefused', 'Tolerances']
+def path_violation(names, tolerances, position_error, velocity_error):
+    """
+    Return the words of the first path tolerance a goal's state violates, or None.
+
+    ``position_error``, ``velocity_error``: actual - desired per joint of the goal (rad or
+    m, and per s).
+    """
+    violation = (first_violation(names, tolerances.path_position, position_error, 'position')
+                 or first_violation(names, tolerances.path_velocity, velocity_error,
+                                    'velocity'))
+    return f'path tolerance violated: {violation}' if violation else None
+
+
+def goal_verdict(names, tolerances, position_error, velocity, late, at_rest):
+    """
+    Return (Verdict, words) once a goal past its last point's time is judged, or None.
+
+    ``position_error``: actual - the last point's requested positions; ``velocity``: the
+    actual velocities (rad or m, and per s); ``late``: s since the last point's time;
+    ``at_rest``: the robot no longer moves, so nothing will change. Reached within the
+    goal tolerances: SUCCESSFUL. Outside them past goal_time, or at rest: violated.
+    """
+    miss = (first_violation(names, tolerances.goal_position, position_error, 'position')
+            or first_violation(names, tolerances.goal_velocity, velocity, 'velocity'))
+    if miss is None:
+        return Verdict.SUCCESSFUL, 'goal reached'
+    if late > tolerances.goal_time or at_rest:
+        return (Verdict.GOAL_TOLERANCE_VIOLATED,
+                f'goal tolerance violated {late:.3g} s after the last point: {miss}')
+    return None
+
+
+__all__ = ['first_violation', 'goal_joints_problem', 'goal_verdict', 'JointsRefused',
+           'NO_CHECK', 'path_violation', 'refusal_verdict', 'tolerance_value',
+           'ToleranceRefused', 'Tolerances', 'Verdict']

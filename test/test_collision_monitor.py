@@ -77,10 +77,20 @@ class Cell:
         self.obstacles.publish(MarkerArray(markers=list(markers)))
 
     def add_sphere(self):
-        """Publish the sphere; wait until collision_distance at home counts it."""
+        """
+        Publish the sphere; wait until the node counts it, and the robot is back at home.
+
+        At home the sphere is not the closest solid, so the node is asked about a
+        configuration nearer it, where the distance with it and without it differ.
+        """
         self.publish(sphere_marker())
+        near = np.array([0.0, 0.3, 0.0, 0.0, 0.0, 0.0])
+        assert smallest(near) != smallest(near, with_sphere=False)
+        self.probe.send([], near)
         assert self.probe.spin_until(lambda: self.distances and self.distances[-1] ==
-                                     pytest.approx(smallest(PUMA.home), abs=1e-12), 10.0)
+                                     pytest.approx(smallest(near), abs=1e-12), 10.0)
+        self.probe.send([], PUMA.home)
+        self.settle(PUMA.home)
 
     def settle(self, q=None):
         """Wait for joint_states at ``q`` (or for any), then for a fresh collision_distance."""

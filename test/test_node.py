@@ -13,8 +13,8 @@ from dh_robot_sim.motion import MAX_TRAJECTORY_BYTES
 from dh_robot_sim.parameters import (parameter_problem, PARAMETERS, robot_from_parameters,
                                      ROBOT_PARAMETERS, robot_to_parameters)
 from dh_robot_sim.presets import write_parameters_file
+from dh_robot_sim.ros import conversions as conversions_module
 from dh_robot_sim.ros import node as node_module
-from dh_robot_sim.ros import trajectory_action as trajectory_module
 from dh_robot_sim.ros.conversions import matrix_to_pose, pose_to_matrix
 from dh_robot_sim.ros.lifecycle import StartupError
 from dh_robot_sim.ros.node import DhSimNode
@@ -654,8 +654,8 @@ def test_a_trajectory_of_too_many_points_is_refused_before_it_is_unpacked(sim, c
     node, probe = sim(preset='puma560')
     probe.spin_until(lambda: probe.states)
     unpacked = []
-    real = trajectory_module.deserialize_message
-    monkeypatch.setattr(trajectory_module, 'deserialize_message',
+    real = conversions_module.deserialize_message
+    monkeypatch.setattr(conversions_module, 'deserialize_message',
                         lambda *args: unpacked.append(1) or real(*args))
     # 2001 empty points: far under the byte bound, so only the count can refuse it
     many = trajectory_message(['joint1'], [(k + 1.0, [], []) for k in range(2001)])
@@ -817,15 +817,15 @@ def good_trajectories(draw):
 def test_fuzzed_good_trajectories_are_taken_and_end_at_the_clamped_last_point(
         fuzz_node, trajectory):
     names, points = trajectory
-    fuzz_node._motion.stop()
+    fuzz_node.simulator.motion.stop()
     take_trajectory(fuzz_node, serialize_message(trajectory_message(names, points)))
-    taken = fuzz_node._motion.trajectory
+    taken = fuzz_node.simulator.motion.trajectory
     assert taken is not None  # every one of these is valid
     robot = fuzz_node.robot
-    start = fuzz_node._motion.start
+    start = fuzz_node.simulator.motion.start
     q = fuzz_node.q
     for elapsed in list(np.linspace(0.0, taken.duration, 7)) + [taken.duration + 0.01]:
-        q, done = fuzz_node._motion.step(q, start + elapsed, robot.lower, robot.upper)
+        q, done = fuzz_node.simulator.motion.step(q, start + elapsed, robot.lower, robot.upper)
         assert np.all(np.isfinite(q)) and np.all(q >= robot.lower) and np.all(q <= robot.upper)
     indices = [PUMA_NAMES.index(n) for n in names]
     last = np.clip(points[-1][1], robot.lower[indices], robot.upper[indices])
@@ -850,14 +850,14 @@ def test_fuzzed_trajectories_are_taken_or_refused(fuzz_node, names, points):
             time_from_start=Duration(sec=whole, nanosec=int((finite - math.floor(finite)) * 1e9)
                                      % 10 ** 9)))
     take_trajectory(fuzz_node, serialize_message(message))
-    if fuzz_node._motion.trajectory is not None:
-        trajectory = fuzz_node._motion.trajectory
+    if fuzz_node.simulator.motion.trajectory is not None:
+        trajectory = fuzz_node.simulator.motion.trajectory
         assert np.all(np.isfinite(trajectory.positions))
         for elapsed in (0.0, 0.5 * trajectory.duration, trajectory.duration + 1.0):
             values = trajectory.setpoint(elapsed, fuzz_node.q[trajectory.joints])
             assert np.all(np.isfinite(values))
         fuzz_node._on_motion_timer()
-    fuzz_node._motion.stop()
+    fuzz_node.simulator.motion.stop()
     assert_sane(fuzz_node)
 
 
@@ -865,7 +865,7 @@ def test_fuzzed_trajectories_are_taken_or_refused(fuzz_node, names, points):
 @given(st.lists(st.floats(-0.98, 0.98), min_size=6, max_size=6), st.sampled_from(['', 'world']))
 def test_fuzzed_reachable_target_poses_are_reached_exactly(fuzz_node, fractions, frame):
     # inside the limits: for a pose whose only configurations lie on joint limits the IK
-    # may stall short of it (a known weakness, left for the IK budget work of #12)
+    # may stall short of it (a known weakness of the numerical search)
     robot = fuzz_node.robot
     q = robot.lower + (np.array(fractions) + 1.0) / 2.0 * (robot.upper - robot.lower)
     target = robot.fk(q)  # reachable by construction
@@ -946,13 +946,14 @@ def test_bad_names_frames_and_files_are_refused_at_run_time_with_the_reason(sim)
     assert probe.call('set').success and node.robot.joint_names == ('a', 'b', 'c')
 
 
-# ----------------------------------------------------------------------------- README claims
+# ----------------------------------------------------------------------------- doc/ claims
 def test_with_speed_limits_a_partial_command_applies_to_the_target(sim):
     node, probe = sim(preset='puma560', max_joint_velocity=0.5)
     node._on_command(JointState(name=['joint1'], position=[0.3]))
     np.testing.assert_array_equal(node.q, np.zeros(6))  # not there yet: it steps
     node._on_command(JointState(name=['joint2'], position=[0.2]))
-    np.testing.assert_array_equal(node._motion.goal, [0.3, 0.2, 0, 0, 0, 0])  # joint1 goes on
+    # joint1 goes on
+    np.testing.assert_array_equal(node.simulator.motion.goal, [0.3, 0.2, 0, 0, 0, 0])
     assert probe.spin_until(lambda: probe.states and np.allclose(
         probe.states[-1].position, [0.3, 0.2, 0, 0, 0, 0]), timeout=60.0)
 
@@ -962,14 +963,14 @@ def test_any_command_cancels_a_running_trajectory(sim, interrupt):
     node, probe = sim(preset='puma560')
     take_trajectory(node, serialize_message(
         trajectory_message(['joint1'], [(30.0, [1.0], [])])))
-    assert node._motion.trajectory is not None
+    assert node.simulator.motion.trajectory is not None
     if interrupt == 'command':
         node._on_command(JointState(name=['joint3'], position=[0.2]))
     elif interrupt == 'home':
         assert probe.call('home').success
     else:
         node._on_target_pose(pose_message(node.robot.fk(np.full(6, 0.1))))
-    assert node._motion.trajectory is None
+    assert node.simulator.motion.trajectory is None
     position = node.q[0]
     assert all(s.position[0] == position for s in next_states(probe, 3))  # joint1 stays
 
@@ -980,13 +981,14 @@ def test_trajectory_timing_follows_the_header_stamp(sim):
     message = trajectory_message(['joint1'], [(0.5, [0.8], [])])
     message.header.stamp.sec, message.header.stamp.nanosec = int(now) + 3, 250_000_000
     take_trajectory(node, serialize_message(message))
-    assert node._motion.start == pytest.approx(int(now) + 3.25, abs=1e-9)
-    q, done = node._motion.step(node.q, int(now) + 3.0, node.robot.lower, node.robot.upper)
+    assert node.simulator.motion.start == pytest.approx(int(now) + 3.25, abs=1e-9)
+    motion, robot = node.simulator.motion, node.robot
+    q, done = motion.step(node.q, int(now) + 3.0, robot.lower, robot.upper)
     assert q[0] == 0.0 and not done  # before its stamp it holds
-    q, done = node._motion.step(q, int(now) + 3.5, node.robot.lower, node.robot.upper)
+    q, done = motion.step(q, int(now) + 3.5, robot.lower, robot.upper)
     assert q[0] == pytest.approx(0.4)  # half way, a quarter second after the stamp
     take_trajectory(node, serialize_message(trajectory_message(['joint1'], [(0.5, [0.8], [])])))
-    assert abs(node._motion.start - node.get_clock().now().nanoseconds * 1e-9) < 5.0
+    assert abs(node.simulator.motion.start - node.get_clock().now().nanoseconds * 1e-9) < 5.0
 
 
 def test_read_only_parameters_are_refused_at_run_time(sim):

@@ -1,7 +1,7 @@
 """The node's parameter services, on their helper thread: rclpy's answers, bounded requests."""
 
 from dh_robot_sim.parameters import PARAMETERS
-from dh_robot_sim.ros import node as node_module
+from dh_robot_sim.ros import node_parameters as node_parameters_module
 from dh_robot_sim.ros.node import DhSimNode
 from dh_robot_sim.ros.parameter_server import MAX_REQUEST_NAMES
 import pytest
@@ -114,8 +114,8 @@ def test_rclpys_own_parameters_are_taken_at_start_up_only(served):
 def test_a_request_naming_preset_many_times_loads_only_the_last(served, monkeypatch):
     node, probe, call = served
     loaded = []
-    real = node_module.preset_parameters
-    monkeypatch.setattr(node_module, 'preset_parameters',
+    real = node_parameters_module.preset_parameters
+    monkeypatch.setattr(node_parameters_module, 'preset_parameters',
                         lambda name: loaded.append(name) or real(name))
     names = ['puma560', 'ur5e', 'panda', 'stanford'] * 24 + ['gen3']
     result = call(SetParametersAtomically, 'set_parameters_atomically',

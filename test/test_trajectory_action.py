@@ -284,8 +284,8 @@ def test_the_controllers_joint_trajectory_topic_moves_the_robot(moveit):
 
 @pytest.mark.parametrize('topic', ['joint_trajectory',
                                    'joint_trajectory_controller/joint_trajectory'])
-def test_bytes_that_do_not_unpack_are_refused_and_goals_and_trajectories_go_on(moveit, puma,
-                                                                                  topic):
+def test_bytes_that_do_not_unpack_are_refused_and_goals_and_trajectories_go_on(
+        moveit, puma, topic):
     """28 bytes that count one point, then end: they once ended the trajectory thread."""
     publisher = moveit.node.create_publisher(JointTrajectory, topic, 10)
     assert moveit.probe.spin_until(lambda: publisher.get_subscription_count() > 0)

@@ -13,7 +13,7 @@ import time
 import traceback
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.logging import get_logger
 
 LOG_LENGTH = 300  # characters of a logged line: a peer's long list or string is cut
@@ -101,7 +101,7 @@ def spin_until_shutdown(node):
 
     A callback that raises is reported in one line (FailureReport), and the node goes on.
     """
-    executor = SingleThreadedExecutor(context=node.context)
+    executor = rclpy.get_global_executor()  # as rclpy.spin has it
     executor.add_node(node)
     try:
         spin_resiliently(executor, node.context.ok, FailureReport(node.get_logger()))
@@ -112,7 +112,7 @@ def spin_until_shutdown(node):
             raise
         ENDING.set()
     finally:
-        executor.shutdown(timeout_sec=0)
+        executor.remove_node(node)
 
 
 def run_node(program, make_node, started=None, stopped=None):
@@ -164,5 +164,5 @@ def _quiet_once_ended(unraisable):
         sys.__unraisablehook__(unraisable)
 
 
-__all__ = ['failure_line', 'FailureReport', 'init_or_report', 'LOG_LENGTH', 'run_node', 'shortened', 'spin_resiliently',
-           'spin_until_shutdown', 'StartupError']
+__all__ = ['failure_line', 'FailureReport', 'init_or_report', 'LOG_LENGTH', 'run_node',
+           'shortened', 'spin_resiliently', 'spin_until_shutdown', 'StartupError']

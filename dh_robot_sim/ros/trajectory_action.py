@@ -1,13 +1,15 @@
 """
 Trajectories in: joint_trajectory, and FollowJointTrajectory with controller_state.
 
-FollowJointTrajectory has joint_trajectory_controller's semantics.
+FollowJointTrajectory has joint_trajectory_controller's semantics; the following and the
+judging are the simulator's (dh_robot_sim.simulator), and this adapter turns messages into
+its calls and its GoalEnded into results.
 
 Both come in on a helper thread (``_dh_sim_node_trajectories``), so that unpacking a large
 trajectory or goal never holds up the command path; every decision is made on the node's
 thread: a trajectory or goal is handed there to start, and a goal ends there, when the
-motion timer finds it done, out of tolerance, cancelled, or taken over. The helper then
-reports the outcome.
+motion finds it done, out of tolerance, cancelled, or taken over. The helper then reports
+the outcome.
 
 Refusals (unknown, missing or repeated joints, sizes, NaN, times, bounds, tolerances) are
 goals accepted and at once aborted with INVALID_JOINTS or INVALID_GOAL and the reason in
@@ -27,9 +29,11 @@ from .compat import quiet_publisher, quiet_subscription, take_queued
 from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count, unpacked
 from .helper import HelperThread
 from .qos import DEFAULT_DEPTH
-from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_VALUES, Trajectory,
-                      trajectory_size_problem, TrajectoryRefused)
-from ..tolerances import first_violation, ToleranceRefused, Tolerances
+from ..concurrency import MAX_UNPACK_REST
+from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_VALUES, trajectory_size_problem,
+                      TrajectoryRefused)
+from ..simulator import GoalSettings
+from ..tolerances import ToleranceRefused, Verdict
 
 try:
     from control_msgs.action import FollowJointTrajectory
@@ -43,7 +47,8 @@ RESULT_TIMEOUT = 30  # s that a goal's result is kept for a client to ask for it
 # A burst of goal or cancel requests from several clients waits here, not dropped at 10.
 REQUESTS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 EMPTY = 'a JointTrajectory with no points'
-MAX_UNPACK_REST = 0.05  # s the trajectory thread rests at most after an unpacking
+# how each Verdict ends a goal: the handle's method
+OUTCOMES = {'succeeded': 'succeed', 'aborted': 'abort', 'canceled': 'canceled'}
 
 
 def actions_available():
@@ -52,17 +57,13 @@ def actions_available():
 
 
 class Goal:
-    """A goal as the node follows it: its trajectory, tolerances, and how it ended."""
+    """A goal as its client sees it: its handle, its joint names, how it ended, its feedback."""
 
     def __init__(self, handle):
         self.handle = handle
         self.names = []
-        self.trajectory = None
-        self.tolerances = None
-        self.start = 0.0
-        self.start_values = None
         self.ended = Future()  # (outcome, Result): 'succeed', 'abort' or 'canceled'
-        self.feedback = None  # the latest (stamp, desired, actual) lists, for the helper
+        self.feedback = None  # the latest (desired, desired velocity, actual, actual velocity)
 
     def end(self, outcome, error_code, error_string):
         """Resolve the goal (on the node's thread); its helper reports it to the client."""
@@ -78,9 +79,9 @@ class TrajectoryServer:
     ``topics``: JointTrajectory topics; given ``controller_name``, also
     ``<controller_name>/follow_joint_trajectory`` and ``<controller_name>/controller_state``.
 
-    ``node`` provides robot, q, follow_trajectory_arrays(arrays, stamp, what), stop_motion(),
-    follow(trajectory, start), hold(), moving() and following(); ``handoff`` runs work
-    on its thread; ``settings(name)`` gives a parameter; ``log(kind, detail)`` warns.
+    ``node`` provides simulator (the Simulator), apply(outcome), now() and
+    follow_trajectory_arrays(arrays, stamp, what); ``handoff`` runs work on its thread;
+    ``settings(name)`` gives a parameter; ``log(kind, detail)`` warns.
     """
 
     def __init__(self, node, topics, controller_name, handoff, settings, log):
@@ -88,7 +89,6 @@ class TrajectoryServer:
         self._handoff = handoff
         self._settings = settings
         self._log = log
-        self.active = None  # the Goal being followed (node's thread)
         self._lock = threading.Lock()  # guards _goals, read by the helper
         self._goals = {}  # goal id bytes -> Goal, until reported
         self._pending = None  # the newest topic trajectory, unpacked, for the node's thread
@@ -104,7 +104,6 @@ class TrajectoryServer:
                 DEFAULT_DEPTH, raw=True, **quiet_subscription())
         self._server = None
         self._state_pub = None
-        self._last_q = None
         if controller_name:
             self._server = ActionServer(
                 self._helper.node, FollowJointTrajectory,
@@ -187,8 +186,9 @@ class TrajectoryServer:
     def follow(self, unpacked):
         """Follow an unpacked trajectory, or stop for EMPTY (node's thread)."""
         if unpacked is EMPTY:
-            self.take_over('a joint_trajectory with no points')
-            self._node.stop_motion('joint_trajectory with no points')
+            self._node.apply(self._node.simulator.stop_following(
+                'a joint_trajectory with no points'))
+            self._node.info('joint_trajectory with no points', 'stopped')
         elif unpacked is not None:
             arrays, stamp = unpacked
             self._node.follow_trajectory_arrays(arrays, stamp, 'a joint_trajectory message')
@@ -281,135 +281,66 @@ class TrajectoryServer:
 
     # ------------------------------------------------------------ node thread
     def _start(self, goal, arrays, stamp, tolerances, goal_time):
-        """Start following ``goal``: the one running is aborted; a bad goal is refused."""
+        """Start following ``goal``; a bad one is refused and the one running goes on."""
         node = self._node
-        names = arrays[0]
-        if self.active is not None:
-            self._end(self.active, 'abort', Result.INVALID_GOAL,
-                      'preempted by a new FollowJointTrajectory goal')
-        try:
-            trajectory = Trajectory(node.robot, *arrays)
-            missing = [name for name in node.robot.joint_names if name not in names]
-            if missing and not self._settings('allow_partial_joints_goal'):
-                raise TrajectoryRefused(
-                    f"joint(s) {', '.join(missing)} missing (allow_partial_joints_goal is "
-                    'false)')
-            goal.tolerances = Tolerances(names, *tolerances, goal_time, (
-                self._settings('path_tolerance'), self._settings('goal_tolerance'),
-                self._settings('goal_time_tolerance')))
-        except (TrajectoryRefused, ToleranceRefused) as refusal:
-            code = Result.INVALID_JOINTS if 'joint(s)' in str(refusal) else Result.INVALID_GOAL
-            self._end(goal, 'abort', code, str(refusal))
-            return
-        if trajectory.clamped:
-            self._log('FollowJointTrajectory clamped to the limits',
-                      '; '.join(trajectory.clamped))
-        goal.names, goal.trajectory = names, trajectory
-        goal.start = stamp_seconds(stamp) if stamp.sec or stamp.nanosec else node.now()
-        goal.start_values = node.q[trajectory.joints].copy()
-        node.follow(trajectory, goal.start)
-        self.active = goal
+        settings = GoalSettings(*(self._settings(name) for name in (
+            'allow_partial_joints_goal', 'path_tolerance', 'goal_tolerance',
+            'goal_time_tolerance')))
+        start = stamp_seconds(stamp) if stamp.sec or stamp.nanosec else node.now()
+        goal.names = arrays[0]
+        node.apply(node.simulator.start_goal(goal, arrays, start, tolerances, goal_time,
+                                             settings))
 
     def _cancel_on_node(self, goal):
-        if goal is self.active:
-            self._node.hold()
-            self._end(goal, 'canceled', Result.SUCCESSFUL, 'canceled: the robot holds')
+        self._node.apply(self._node.simulator.cancel_goal(goal))
 
-    def _end(self, goal, outcome, error_code, error_string):
-        goal.end(outcome, error_code, error_string)
-        if goal is self.active:
-            self.active = None
-        self._helper.wake()
+    def report(self, ended):
+        """Report each GoalEnded to its client (node's thread)."""
+        for goal, verdict, text in ended:
+            code = Result.SUCCESSFUL if verdict is Verdict.CANCELED else getattr(
+                Result, verdict.name)
+            goal.end(OUTCOMES[verdict.status], code, text)
+        if ended:
+            self._helper.wake()
 
-    def protective_stop(self, why):
-        """Abort the running goal as a stopped JTC does: PATH_TOLERANCE_VIOLATED, ``why``."""
-        if self.active is not None and self._server is not None:
-            self._end(self.active, 'abort', Result.PATH_TOLERANCE_VIOLATED, why)
-
-    def take_over(self, what):
-        """Abort the running goal: ``what`` (a joint command, ~/home, ...) takes over."""
-        if self.active is not None and self._server is not None:
-            self._end(self.active, 'abort', Result.INVALID_GOAL, f'{what} took over')
-
-    def step(self, now, period):
+    def observe(self, outcome):
         """
-        Check the goal after a motion step to the node's q, and keep its feedback.
+        Take an Outcome's Sample and feedback, as a step along a trajectory gives them.
 
-        controller_state goes out too, while a goal or a joint_trajectory runs.
-
-        ``now``: s on the motion clock; ``period``: s since the last step.
+        controller_state goes out, while a goal or a joint_trajectory runs and someone
+        reads it.
         """
-        node = self._node
-        goal = self.active
-        if goal is not None:
-            trajectory, start, start_values = goal.trajectory, goal.start, goal.start_values
-        else:
-            followed = node.following()
-            if followed is None:
-                self._last_q = None
-                return
-            trajectory, start, start_values = followed
-        elapsed = now - start
-        joints = trajectory.joints
-        desired, desired_velocity = trajectory.sample(elapsed, start_values)
-        actual = node.q[joints]
-        last, self._last_q = self._last_q, node.q.copy()
-        actual_velocity = (actual - last[joints]) / period \
-            if last is not None and len(last) == len(node.q) and period > 0 \
-            else np.zeros(len(joints))
-        if self._state_pub is not None and self._state_pub.get_subscription_count():
-            self._state_pub.publish(self._state(joints, desired, desired_velocity,
-                                                actual_velocity))
-        if goal is None:
-            return
-        tolerances = goal.tolerances
-        goal.feedback = (desired, desired_velocity, actual, actual_velocity)
-        if elapsed < trajectory.duration:
-            violation = (first_violation(goal.names, tolerances.path_position,
-                                         actual - desired, 'position')
-                         or first_violation(goal.names, tolerances.path_velocity,
-                                            actual_velocity - desired_velocity, 'velocity'))
-            if violation:
-                node.hold()
-                self._end(goal, 'abort', Result.PATH_TOLERANCE_VIOLATED,
-                          f'path tolerance violated: {violation}')
-            return
-        miss = (first_violation(goal.names, tolerances.goal_position,
-                                actual - trajectory.requested[-1], 'position')
-                or first_violation(goal.names, tolerances.goal_velocity, actual_velocity,
-                                   'velocity'))
-        if miss is None:
-            self._end(goal, 'succeed', Result.SUCCESSFUL, 'goal reached')
-        elif elapsed > trajectory.duration + tolerances.goal_time or not node.moving():
-            # at rest outside the tolerance (a point clamped into the limits): nothing changes
-            node.hold()
-            late = elapsed - trajectory.duration
-            self._end(goal, 'abort', Result.GOAL_TOLERANCE_VIOLATED,
-                      f'goal tolerance violated {late:.3g} s after the last point: {miss}')
+        if outcome.feedback is not None:
+            goal, sample = outcome.feedback
+            goal.feedback = sample[1:]
+        sample = outcome.sample
+        if (sample is not None and self._state_pub is not None
+                and self._state_pub.get_subscription_count()):
+            self._state_pub.publish(self._state(*sample))
 
-    def _state(self, joints, desired, desired_velocity, actual_velocity):
+    def _state(self, joints, desired, desired_velocity, actual, actual_velocity):
         """Return controller_state in the robot's joint order; output = the position sent."""
-        node = self._node
-        reference = node.q.copy()
+        simulator = self._node.simulator
+        q = simulator.q
+        reference = q.copy()
         reference[joints] = desired
-        velocity = np.zeros(len(node.q))
+        velocity = np.zeros(len(q))
         velocity[joints] = desired_velocity
-        measured = np.zeros(len(node.q))
+        measured = np.zeros(len(q))
         measured[joints] = actual_velocity
-        state = JointTrajectoryControllerState(joint_names=list(node.robot.joint_names),
+        state = JointTrajectoryControllerState(joint_names=list(simulator.robot.joint_names),
                                                speed_scaling_factor=1.0)
         state.header.stamp = self._node.get_clock().now().to_msg()
         for point, positions, velocities in (
-                (state.reference, reference, velocity), (state.feedback, node.q, measured),
-                (state.error, reference - node.q, velocity - measured),
-                (state.output, node.q, measured)):
+                (state.reference, reference, velocity), (state.feedback, q, measured),
+                (state.error, reference - q, velocity - measured),
+                (state.output, q, measured)):
             point.positions, point.velocities = positions.tolist(), velocities.tolist()
         return state
 
     def destroy(self):
         """Abort the running goal, stop the helper's thread, destroy the server."""
-        if self.active is not None:
-            self._end(self.active, 'abort', Result.INVALID_GOAL, 'the node is shutting down')
+        self.report(self._node.simulator.end_goal('the node is shutting down').ended)
         stopped = self._helper.stop()
         if stopped and self._server is not None:
             self._server.destroy()

@@ -1,0 +1,399 @@
+"""
+The simulated robot: its state, and every input to it as a method that returns an Outcome.
+
+A Simulator owns the robot and its bodies, the joint values q, the motion (speed limits
+and trajectories), the collision guard and its protective stop, who commands, and the
+FollowJointTrajectory goal being followed and judged. The node, the trajectory action
+and the controllers are adapters: they turn messages into these calls, and outcomes into
+messages. Units: rad and m, s on the clock the caller gives. Never imports rclpy.
+"""
+
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple, Optional
+
+import numpy as np
+
+from .collision_guard import CollisionGuard, describe_contact
+from .commands import CommandRefused, interpret_command
+from .motion import Motion, Trajectory
+from .tolerances import (goal_joints_problem, goal_verdict, path_violation, refusal_verdict,
+                         ToleranceRefused, Tolerances, Verdict)
+
+
+class Unreachable(CommandRefused):
+    """A target pose no configuration inside the limits reaches; the words give the residual."""
+
+
+class GoalEnded(NamedTuple):
+    """A goal's end: the caller's ``token`` for it, its Verdict, and the words saying why."""
+
+    token: Any
+    verdict: Verdict
+    text: str
+
+
+class Sample(NamedTuple):
+    """
+    A trajectory being followed, at one step: the joints it moves (indices), and per joint.
+
+    desired positions and velocities, actual positions and velocities (rad or m, and per s).
+    """
+
+    joints: np.ndarray
+    desired: np.ndarray
+    desired_velocity: np.ndarray
+    actual: np.ndarray
+    actual_velocity: np.ndarray
+
+
+@dataclass
+class Outcome:
+    """
+    What one input did.
+
+    ``moved``: q changed (the state is to be published, then checked with check());
+    ``moving``: steps remain (the motion is to be stepped at its period); ``stopped``: the
+    Contact a protective stop halted the robot before; ``ended``: the GoalEnded of the goals
+    this input ended; ``notes``: (kind, words or a function giving them) to warn of;
+    ``refusal``: the exception saying why the input moved nothing, or None; ``sample``:
+    the Sample of a step along a trajectory; ``feedback``: (token, Sample) of the goal;
+    ``target``: the configuration a move was asked to reach.
+    """
+
+    moved: bool = False
+    moving: bool = False
+    stopped: Any = None
+    ended: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+    refusal: Optional[Exception] = None
+    sample: Optional[Sample] = None
+    feedback: Any = None
+    target: Optional[np.ndarray] = None
+
+
+@dataclass
+class GoalSettings:
+    """The trajectory controller's settings a goal is started with (rad or m, s)."""
+
+    allow_partial_joints_goal: bool = False
+    path_tolerance: float = 0.0
+    goal_tolerance: float = 0.01
+    goal_time_tolerance: float = 0.0
+
+
+class _Goal:
+    """A goal being followed: the caller's token, its names, trajectory and tolerances."""
+
+    def __init__(self, token, names, trajectory, tolerances, start, start_values):
+        self.token = token
+        self.names = names
+        self.trajectory = trajectory
+        self.tolerances = tolerances
+        self.start = start
+        self.start_values = start_values
+
+
+class Simulator:
+    """
+    One simulated robot: ``robot`` with ``bodies`` (its BodyModel), at home.
+
+    ``limits``: per-joint speed limits (inf: none); ``period``: the motion's step (s);
+    ``guard``: the CollisionGuard, holding the cell and collision_check's mode.
+    """
+
+    def __init__(self, robot, bodies, limits, period, guard=None):
+        self.motion = Motion(limits, period)
+        self.guard = guard or CollisionGuard()
+        self.goal = None
+        self._checked = None  # the distances a protective stop made at q, for check()
+        self._last_q = None  # q at the last step along a trajectory, for its velocity
+        self._last_step = None  # s of that step
+        self.install(robot, bodies)
+
+    # ------------------------------------------------------------------ the robot
+    def install(self, robot, bodies):
+        """
+        Make ``robot`` the simulated one, at home, with ``bodies``; a goal is ended.
+
+        Return the Outcome: moved, with the goal that ~/set took over.
+        """
+        outcome = Outcome(moved=True)
+        self._take_over('~/set', outcome)
+        self.robot, self.bodies = robot, bodies
+        self.q = robot.home.copy()
+        self.motion.stop()
+        self._checked = None
+        self._last_q = self._last_step = None
+        self.guard.install(bodies, self.q)
+        return outcome
+
+    def install_refusal(self, bodies):
+        """
+        Return why the robot of ``bodies`` cannot be installed now, or None.
+
+        Under a protective stop, its home must be clear: installing moves the robot there.
+        """
+        contact = self.guard.collision_at(bodies, bodies.robot.home)
+        if contact is None:
+            return None
+        return f'under collision_check stop, its home would put {describe_contact(contact)}'
+
+    def set_limits(self, limits):
+        """Take per-joint speed limits (dof,), inf meaning none."""
+        self.motion.set_limits(limits)
+
+    def heading(self):
+        """Return where the robot is going: its goal under speed limits, else q."""
+        return self.motion.heading(self.q)
+
+    def check(self):
+        """
+        Check q for collisions once its state is out; return the Outcome's notes.
+
+        The state goes out first, so that a check never delays it.
+        """
+        distances, self._checked = self._checked, None
+        _, words = self.guard.observe(self.q, distances)
+        return [('collision', words)] if words else []
+
+    # ------------------------------------------------------------------ inputs
+    def command(self, names, positions):
+        """Take a joint command's names and positions; return its Outcome (interpret_command)."""
+        outcome = Outcome()
+        try:
+            taken = interpret_command(self.robot, self.heading(), names, positions)
+        except CommandRefused as refusal:
+            outcome.refusal = refusal
+            return outcome
+        if taken.unknown_names:
+            outcome.notes.append(('joint_commands', lambda: 'skipped unknown joint(s) '
+                                  + ', '.join(taken.unknown_names)))
+        if taken.clamped:
+            outcome.notes.append(('joint_commands clamped to the limits',
+                                  lambda: taken.clamp_report(self.robot)))
+        return self._command_to(taken.q, 'a joint_commands message', outcome)
+
+    def target(self, pose, time_budget):
+        """
+        Move to an IK solution for ``pose`` (4x4, world <- tool, m); return the Outcome.
+
+        The solution is searched from where the robot is heading, for at most
+        ``time_budget`` s of CPU, and collision-free ones are preferred; none: refused
+        (Unreachable), and the robot stays.
+        """
+        result = self.robot.ik(pose, q0=self.heading(), time_budget=time_budget,
+                               accept=self.guard.acceptor())
+        if not result.success:
+            return Outcome(refusal=Unreachable(f'residual {result.position_error:.3g} m, '
+                                               f'{result.orientation_error:.3g} rad'))
+        return self._command_to(result.q, 'a target_pose', Outcome())
+
+    def home(self):
+        """Move to the home configuration; return the Outcome."""
+        return self._command_to(self.robot.home.copy(), '~/home', Outcome())
+
+    def random(self, rng):
+        """
+        Move to a configuration drawn uniformly inside the limits, collision-free unless off.
+
+        Return the Outcome; refused when none of the guard's draws is free.
+        """
+        q = self.guard.free_configuration(rng)
+        if q is None:
+            return Outcome(refusal=CommandRefused(
+                f'no collision-free configuration in {self.guard.draws()} draws'))
+        return self._command_to(q, '~/random', Outcome())
+
+    def follow(self, arrays, start, what):
+        """
+        Follow a trajectory (names, times, positions, velocities, accelerations) from ``start``.
+
+        ``start``: s on the motion's clock; ``what`` names it to a goal it takes over.
+        Return the Outcome, refused (TrajectoryRefused) when it is not one of this robot.
+        """
+        outcome = Outcome()
+        try:
+            trajectory = Trajectory(self.robot, *arrays)
+        except ValueError as refusal:
+            outcome.refusal = refusal
+            return outcome
+        self._note_clamped(trajectory, 'joint_trajectory clamped to the limits', outcome)
+        self._take_over(what, outcome)
+        self._follow(trajectory, start, outcome)
+        return outcome
+
+    def stop_following(self, what):
+        """Stop a trajectory or goal being followed: ``what`` (one with no points) says so."""
+        outcome = Outcome()
+        self._take_over(what, outcome)
+        if self.motion.trajectory is not None:
+            self.motion.stop()
+        return outcome
+
+    def start_goal(self, token, arrays, start, tolerances, goal_time, settings):
+        """
+        Start following a FollowJointTrajectory goal known to the caller as ``token``.
+
+        ``arrays``: its trajectory's (names, times, positions, velocities, accelerations);
+        ``start``: s on the motion's clock, or None for now; ``tolerances``: its (path,
+        goal) lists of (name, position, velocity); ``goal_time``: its goal time tolerance
+        (s); ``settings``: GoalSettings. A bad goal is ended at once (INVALID_JOINTS or
+        INVALID_GOAL) and the one running goes on; a good one preempts it.
+        """
+        outcome = Outcome()
+        names = arrays[0]
+        try:
+            goal_joints_problem(self.robot.joint_names, names,
+                                settings.allow_partial_joints_goal)
+            trajectory = Trajectory(self.robot, *arrays)
+            checked = Tolerances(names, *tolerances, goal_time, (
+                settings.path_tolerance, settings.goal_tolerance,
+                settings.goal_time_tolerance))
+        except (ValueError, ToleranceRefused) as refusal:
+            outcome.ended.append(GoalEnded(token, refusal_verdict(refusal), str(refusal)))
+            return outcome
+        if self.goal is not None:
+            self._end_goal(Verdict.INVALID_GOAL, 'preempted by a new FollowJointTrajectory goal',
+                           outcome)
+        self._note_clamped(trajectory, 'FollowJointTrajectory clamped to the limits', outcome)
+        self._follow(trajectory, start, outcome)
+        self.goal = _Goal(token, names, trajectory, checked, self.motion.start,
+                          self.motion.start_values)
+        return outcome
+
+    def cancel_goal(self, token):
+        """Cancel the goal ``token`` if it is the one running: the robot holds where it is."""
+        outcome = Outcome()
+        if self.goal is not None and self.goal.token is token:
+            self.motion.stop()
+            self._end_goal(Verdict.CANCELED, 'canceled: the robot holds', outcome)
+        return outcome
+
+    def end_goal(self, why):
+        """End the running goal, if any (INVALID_GOAL, ``why``); return the Outcome."""
+        outcome = Outcome()
+        if self.goal is not None:
+            self._end_goal(Verdict.INVALID_GOAL, why, outcome)
+        return outcome
+
+    def hold(self):
+        """Stop where the robot is: the goal or trajectory is dropped, the goal not ended."""
+        self.motion.stop()
+
+    # ------------------------------------------------------------------ the motion
+    def step(self, now):
+        """
+        Step toward the goal, or along the trajectory, within the speed limits, at ``now``.
+
+        Return the Outcome: ``moving`` False once nothing is left to do; the Sample of the
+        trajectory followed, the goal's feedback and its end once judged.
+        """
+        outcome = Outcome()
+        q, done = self.motion.step(self.q, now, self.robot.lower, self.robot.upper)
+        if not np.array_equal(q, self.q):
+            self._go(q, outcome)  # a long move checked in parts goes on: a goal again
+            done = outcome.stopped is not None or not self.motion.moving
+        last, self._last_step = self._last_step, now
+        self._judge(now, self.motion.period if last is None else now - last, outcome)
+        outcome.moving = not done
+        return outcome
+
+    def _follow(self, trajectory, start, outcome):
+        self.motion.follow(trajectory, start, self.q)
+        self._last_step = None
+        outcome.moving = True
+
+    def _command_to(self, q, what, outcome):
+        """Take ``q`` (inside the limits) as the target of ``what``: at once, or paced."""
+        self._take_over(what, outcome)
+        outcome.target = q
+        if self.motion.command(q):
+            outcome.moving = True
+            return outcome
+        self._go(q, outcome)
+        return outcome
+
+    def _go(self, q, outcome):
+        """Move straight to ``q``, as far as a protective stop allows."""
+        guarded = self.guard.guard(self.q, q)
+        if guarded is None:
+            self._move_to(q, None, outcome)
+            return
+        if guarded.blocked is not None:
+            self._protective_stop(guarded.blocked, outcome)
+        elif not guarded.complete:
+            self.motion.command(q, paced=True)
+            outcome.moving = True
+        if not np.array_equal(guarded.q, self.q):
+            self._move_to(guarded.q, guarded.distances, outcome)
+
+    def _move_to(self, q, distances, outcome):
+        self.q = q
+        self._checked = distances
+        outcome.moved = True
+
+    def _protective_stop(self, contact, outcome):
+        """Stop before a collision: the motion dropped, the goal aborted, the pair named."""
+        self.motion.stop()
+        outcome.stopped = contact
+        text = describe_contact(contact)
+        outcome.notes.append(('protective stop', f'{text} ahead; the robot stops before it'))
+        if self.goal is not None:
+            self._end_goal(Verdict.PATH_TOLERANCE_VIOLATED,
+                           f'collision: {text} ahead; protective stop', outcome)
+
+    def _take_over(self, what, outcome):
+        """End the running goal, which ``what`` (a joint command, ~/home, ...) replaces."""
+        if self.goal is not None:
+            self._end_goal(Verdict.INVALID_GOAL, f'{what} took over', outcome)
+
+    def _end_goal(self, verdict, text, outcome):
+        outcome.ended.append(GoalEnded(self.goal.token, verdict, text))
+        self.goal = None
+
+    @staticmethod
+    def _note_clamped(trajectory, kind, outcome):
+        if trajectory.clamped:
+            outcome.notes.append((kind, '; '.join(trajectory.clamped)))
+
+    def _judge(self, now, period, outcome):
+        """Sample the trajectory followed after a step; judge the goal, if one runs."""
+        goal = self.goal
+        if goal is not None:
+            trajectory, start, start_values = goal.trajectory, goal.start, goal.start_values
+        elif self.motion.trajectory is not None:
+            motion = self.motion
+            trajectory, start, start_values = motion.trajectory, motion.start, motion.start_values
+        else:
+            self._last_q = None
+            return
+        elapsed = now - start
+        joints = trajectory.joints
+        desired, desired_velocity = trajectory.sample(elapsed, start_values)
+        actual = self.q[joints]
+        last, self._last_q = self._last_q, self.q.copy()
+        actual_velocity = (actual - last[joints]) / period \
+            if last is not None and len(last) == len(self.q) and period > 0 \
+            else np.zeros(len(joints))
+        outcome.sample = Sample(joints, desired, desired_velocity, actual, actual_velocity)
+        if goal is None:
+            return
+        outcome.feedback = (goal.token, outcome.sample)
+        tolerances = goal.tolerances
+        if elapsed < trajectory.duration:
+            violation = path_violation(goal.names, tolerances, actual - desired,
+                                       actual_velocity - desired_velocity)
+            if violation:
+                self.motion.stop()
+                self._end_goal(Verdict.PATH_TOLERANCE_VIOLATED, violation, outcome)
+            return
+        judged = goal_verdict(goal.names, tolerances, actual - trajectory.requested[-1],
+                              actual_velocity, elapsed - trajectory.duration,
+                              not self.motion.moving)
+        if judged is not None:
+            if judged[0] is not Verdict.SUCCESSFUL:
+                self.motion.stop()
+            self._end_goal(*judged, outcome)
+
+
+__all__ = ['GoalEnded', 'GoalSettings', 'Outcome', 'Sample', 'Simulator', 'Unreachable']
