@@ -46,6 +46,22 @@ class Sample(NamedTuple):
     actual_velocity: np.ndarray
 
 
+def sample_along(trajectory, elapsed, start_values, q, last_q, period):
+    """
+    Return the Sample of ``trajectory`` at ``elapsed`` s, the robot at ``q``.
+
+    ``last_q``: the robot's configuration ``period`` s before, for its velocity (zero
+    without one); ``start_values``: the moved joints' values at the start.
+    """
+    joints = trajectory.joints
+    desired, desired_velocity = trajectory.sample(elapsed, start_values)
+    actual = q[joints]
+    moved_since = last_q is not None and len(last_q) == len(q) and period > 0
+    actual_velocity = (actual - last_q[joints]) / period if moved_since \
+        else np.zeros(len(joints))
+    return Sample(joints, desired, desired_velocity, actual, actual_velocity)
+
+
 @dataclass
 class Outcome:
     """
@@ -368,14 +384,9 @@ class Simulator:
             self._last_q = None
             return
         elapsed = now - start
-        joints = trajectory.joints
-        desired, desired_velocity = trajectory.sample(elapsed, start_values)
-        actual = self.q[joints]
         last, self._last_q = self._last_q, self.q.copy()
-        actual_velocity = (actual - last[joints]) / period \
-            if last is not None and len(last) == len(self.q) and period > 0 \
-            else np.zeros(len(joints))
-        outcome.sample = Sample(joints, desired, desired_velocity, actual, actual_velocity)
+        outcome.sample = sample_along(trajectory, elapsed, start_values, self.q, last, period)
+        joints, desired, desired_velocity, actual, actual_velocity = outcome.sample
         if goal is None:
             return
         outcome.feedback = (goal.token, outcome.sample)
@@ -396,4 +407,5 @@ class Simulator:
             self._end_goal(*judged, outcome)
 
 
-__all__ = ['GoalEnded', 'GoalSettings', 'Outcome', 'Sample', 'Simulator', 'Unreachable']
+__all__ = ['GoalEnded', 'GoalSettings', 'Outcome', 'Sample', 'sample_along', 'Simulator',
+           'Unreachable']

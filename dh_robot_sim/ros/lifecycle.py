@@ -54,6 +54,40 @@ def failure_line(error):
     return shortened(f'{type(error).__name__}{message}{where}')
 
 
+class ThrottledLog:
+    """
+    Lines of ``logger``, each kind at most once a ``period`` s: a peer's flood logs one.
+
+    A detail may be a function giving it, so that a line throttled away costs the caller
+    nothing to write.
+    """
+
+    def __init__(self, logger, period=1.0):
+        self._logger = logger
+        self._period = period
+        self._logged = {}  # the last time (monotonic s) a line of each kind went out
+
+    def due(self, kind):
+        """Return whether a line of ``kind`` may go out now; if so, it counts as gone."""
+        now = time.monotonic()
+        if now - self._logged.get(kind, -float('inf')) < self._period:
+            return False
+        self._logged[kind] = now
+        return True
+
+    def warn(self, kind, detail):
+        """Log ``kind: detail`` as a warning, unless one of ``kind`` just went out."""
+        if self.due(kind):
+            detail = detail() if callable(detail) else detail
+            self._logger.warning(shortened(f'{kind}: {detail}'))
+
+    def info(self, kind, detail):
+        """Log ``kind: detail`` as an INFO line, unless one of ``kind`` just went out."""
+        if self.due(kind):
+            detail = detail() if callable(detail) else detail
+            self._logger.info(shortened(f'{kind}: {detail}'))
+
+
 class FailureReport:
     """
     One warning line for a failed callback, at most once a ``period`` s for each kind.
@@ -63,17 +97,13 @@ class FailureReport:
 
     def __init__(self, logger, period=1.0):
         self._logger = logger
-        self._period = period
-        self._logged = {}
+        self._throttle = ThrottledLog(logger, period)
 
     def __call__(self, error):
         """Log ``error`` (an Exception a callback raised), unless one like it just was."""
         line = failure_line(error)
-        kind = (type(error).__name__, line[line.rfind(' (in '):])
-        now = time.monotonic()
-        if now - self._logged.get(kind, -float('inf')) >= self._period:
-            self._logged[kind] = now
-            self._logger.warning(f'a callback failed and was skipped; the node goes on: '
+        if self._throttle.due((type(error).__name__, line[line.rfind(' (in '):])):
+            self._logger.warning('a callback failed and was skipped; the node goes on: '
                                  f'{line}')
 
 
@@ -165,4 +195,5 @@ def _quiet_once_ended(unraisable):
 
 
 __all__ = ['failure_line', 'FailureReport', 'init_or_report', 'LOG_LENGTH', 'run_node',
-           'shortened', 'spin_resiliently', 'spin_until_shutdown', 'StartupError']
+           'shortened', 'spin_resiliently', 'spin_until_shutdown', 'StartupError',
+           'ThrottledLog']

@@ -8,7 +8,7 @@ from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.parameter import Parameter
 
 from .compat import compat_parameter_overrides
-from .lifecycle import shortened
+from .lifecycle import shortened, StartupError
 from ..motion import velocity_limits
 from ..parameters import (as_floats, NUMBER_LISTS, parameter_problem, PARAMETERS,
                           robot_from_parameters, ROBOT_PARAMETERS, to_radians)
@@ -25,11 +25,10 @@ class NodeParameters:
     collision_floor was set, ``description_changed()`` when the URDF must go out again.
     """
 
-    def __init__(self, node, later, dof, limits_changed, collisions_changed,
-                 description_changed):
+    def __init__(self, node, later, limits_changed, collisions_changed, description_changed):
         self._node = node
         self._later = later
-        self.dof = dof  # of the running robot, for max_joint_velocity
+        self.dof = None  # of the running robot, for max_joint_velocity
         self._limits_changed = limits_changed
         self._collisions_changed = collisions_changed
         self._description_changed = description_changed
@@ -41,6 +40,22 @@ class NodeParameters:
     def value(self, name):
         """Return the value of parameter ``name``."""
         return self._node.get_parameter(name).value
+
+    def start_up(self):
+        """
+        Return (the start-up Robot, its speed limits), all parameters declared and checked.
+
+        StartupError, in one line, when they give no robot.
+        """
+        try:
+            robot = self.declare()
+            return robot, velocity_limits(self.value('max_joint_velocity'), robot.dof)
+        except ValueError as error:
+            raise StartupError(shortened(str(error)))
+        except Exception as error:  # noqa: B902 - rclpy's parameter exceptions vary by distro
+            if not self._node.context.ok():  # a signal ended the context: not a bad table
+                raise
+            raise StartupError(shortened(f'{type(error).__name__}: {error}'.splitlines()[0]))
 
     def declare(self):
         """Declare and check every parameter; return the Robot they (or ``preset``) give."""

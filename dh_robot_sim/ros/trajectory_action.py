@@ -79,7 +79,7 @@ class TrajectoryServer:
     ``topics``: JointTrajectory topics; given ``controller_name``, also
     ``<controller_name>/follow_joint_trajectory`` and ``<controller_name>/controller_state``.
 
-    ``node`` provides simulator (the Simulator), apply(outcome), now() and
+    ``node`` provides simulator (the Simulator), apply(outcome), now(), log and
     follow_trajectory_arrays(arrays, stamp, what); ``handoff`` runs work on its thread;
     ``settings(name)`` gives a parameter; ``log(kind, detail)`` warns.
     """
@@ -188,7 +188,7 @@ class TrajectoryServer:
         if unpacked is EMPTY:
             self._node.apply(self._node.simulator.stop_following(
                 'a joint_trajectory with no points'))
-            self._node.info('joint_trajectory with no points', 'stopped')
+            self._node.log.info('joint_trajectory with no points', 'stopped')
         elif unpacked is not None:
             arrays, stamp = unpacked
             self._node.follow_trajectory_arrays(arrays, stamp, 'a joint_trajectory message')
