@@ -17,7 +17,7 @@ from .collision_guard import CollisionGuard, describe_contact
 from .commands import CommandRefused, interpret_command
 from .motion import Motion, Trajectory
 from .tolerances import (goal_joints_problem, goal_verdict, path_violation, refusal_verdict,
-                         ToleranceRefused, Tolerances, Verdict)
+                         Tolerances, Verdict)
 
 
 class Unreachable(CommandRefused):
@@ -95,6 +95,33 @@ class GoalSettings:
     path_tolerance: float = 0.0
     goal_tolerance: float = 0.01
     goal_time_tolerance: float = 0.0
+
+
+class PreparedGoal(NamedTuple):
+    """A goal checked and built for ``robot``: its names, trajectory and tolerances."""
+
+    robot: Any
+    names: list
+    trajectory: Trajectory
+    tolerances: Tolerances
+
+
+def prepare_goal(robot, arrays, tolerances, goal_time, settings):
+    """
+    Return the PreparedGoal of a FollowJointTrajectory goal for ``robot``.
+
+    ``arrays``: its trajectory's (names, times, positions, velocities, accelerations);
+    ``tolerances``: its (path, goal) lists of (name, position, velocity); ``goal_time``: its
+    goal time tolerance (s); ``settings``: GoalSettings. Raises JointsRefused, another
+    TrajectoryRefused or ToleranceRefused for a bad goal. Pure, so that a goal at the caps
+    is built on the thread that unpacked it, not on the command path.
+    """
+    names = arrays[0]
+    goal_joints_problem(robot.joint_names, names, settings.allow_partial_joints_goal)
+    trajectory = Trajectory(robot, *arrays)
+    checked = Tolerances(names, *tolerances, goal_time, (
+        settings.path_tolerance, settings.goal_tolerance, settings.goal_time_tolerance))
+    return PreparedGoal(robot, names, trajectory, checked)
 
 
 class _Goal:
@@ -246,28 +273,24 @@ class Simulator:
             self.motion.stop()
         return outcome
 
-    def start_goal(self, token, arrays, start, tolerances, goal_time, settings):
+    def start_goal(self, token, goal, start):
         """
         Start following a FollowJointTrajectory goal known to the caller as ``token``.
 
-        ``arrays``: its trajectory's (names, times, positions, velocities, accelerations);
-        ``start``: s on the motion's clock, or None for now; ``tolerances``: its (path,
-        goal) lists of (name, position, velocity); ``goal_time``: its goal time tolerance
-        (s); ``settings``: GoalSettings. A bad goal is ended at once (INVALID_JOINTS or
-        INVALID_GOAL) and the one running goes on; a good one preempts it.
+        ``goal``: the PreparedGoal, or the refusal prepare_goal raised: then the goal is
+        ended at once (INVALID_JOINTS or INVALID_GOAL) and the one running goes on; a good
+        one preempts it. ``start``: s on the motion's clock. A goal prepared for a robot
+        that ~/set has since replaced is ended (INVALID_GOAL).
         """
         outcome = Outcome()
-        names = arrays[0]
-        try:
-            goal_joints_problem(self.robot.joint_names, names,
-                                settings.allow_partial_joints_goal)
-            trajectory = Trajectory(self.robot, *arrays)
-            checked = Tolerances(names, *tolerances, goal_time, (
-                settings.path_tolerance, settings.goal_tolerance,
-                settings.goal_time_tolerance))
-        except (ValueError, ToleranceRefused) as refusal:
-            outcome.ended.append(GoalEnded(token, refusal_verdict(refusal), str(refusal)))
+        if isinstance(goal, Exception):
+            outcome.ended.append(GoalEnded(token, refusal_verdict(goal), str(goal)))
             return outcome
+        if goal.robot is not self.robot:
+            outcome.ended.append(GoalEnded(token, Verdict.INVALID_GOAL, 'another robot was '
+                                           'set while the goal was checked'))
+            return outcome
+        names, trajectory, checked = goal.names, goal.trajectory, goal.tolerances
         if self.goal is not None:
             self._end_goal(Verdict.INVALID_GOAL, 'preempted by a new FollowJointTrajectory goal',
                            outcome)
@@ -407,5 +430,5 @@ class Simulator:
             self._end_goal(*judged, outcome)
 
 
-__all__ = ['GoalEnded', 'GoalSettings', 'Outcome', 'Sample', 'sample_along', 'Simulator',
-           'Unreachable']
+__all__ = ['GoalEnded', 'GoalSettings', 'Outcome', 'prepare_goal', 'PreparedGoal', 'Sample',
+           'sample_along', 'Simulator', 'Unreachable']

@@ -8,7 +8,7 @@ from dh_robot_sim.collision import CollisionChecker, Obstacle, SPHERE
 from dh_robot_sim.collision_guard import CollisionGuard
 from dh_robot_sim.commands import CommandRefused
 from dh_robot_sim.motion import velocity_limits
-from dh_robot_sim.simulator import GoalSettings, Simulator, Unreachable
+from dh_robot_sim.simulator import GoalSettings, prepare_goal, Simulator, Unreachable
 from dh_robot_sim.tolerances import Verdict
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -45,6 +45,15 @@ def run(sim, start=0.0, seconds=5.0):
         if not outcome.moving:
             break
     return ended
+
+
+def start_goal(sim, token, arrays, start, tolerances, goal_time, settings):
+    """Prepare a goal as the action's thread does, then start it as the node's thread does."""
+    try:
+        prepared = prepare_goal(sim.robot, arrays, tolerances, goal_time, settings)
+    except ValueError as refusal:
+        prepared = refusal
+    return sim.start_goal(token, prepared, start)
 
 
 def arrays(names, points):
@@ -86,8 +95,8 @@ def test_a_goal_is_followed_to_its_last_point_and_succeeds():
     sim = simulator()
     token = object()
     target = [0.2, -0.3, 0.4, 0.1, -0.2, 0.3]
-    started = sim.start_goal(token, arrays(PUMA.joint_names, [(0.5, target)]), 0.0,
-                             NO_TOLERANCES, 0.0, GoalSettings())
+    started = start_goal(sim, token, arrays(PUMA.joint_names, [(0.5, target)]), 0.0,
+                         NO_TOLERANCES, 0.0, GoalSettings())
     assert started.moving and not started.ended
     ended = run(sim)
     assert [(e.token, e.verdict, e.text) for e in ended] == [
@@ -99,20 +108,20 @@ def test_a_goal_is_followed_to_its_last_point_and_succeeds():
 def test_a_bad_goal_is_ended_with_invalid_joints_and_the_running_one_goes_on():
     sim = simulator()
     good, bad, worse = object(), object(), object()
-    sim.start_goal(good, arrays(PUMA.joint_names, [(1.0, [0.5] * 6)]), 0.0, NO_TOLERANCES,
-                   0.0, GoalSettings())
+    start_goal(sim, good, arrays(PUMA.joint_names, [(1.0, [0.5] * 6)]), 0.0, NO_TOLERANCES,
+               0.0, GoalSettings())
     sim.step(0.3)
-    refused = sim.start_goal(bad, arrays(['joint1', 'wrist'], [(1.0, [0.1, 0.1])]), 0.3,
-                             NO_TOLERANCES, 0.0, GoalSettings())
+    refused = start_goal(sim, bad, arrays(['joint1', 'wrist'], [(1.0, [0.1, 0.1])]), 0.3,
+                         NO_TOLERANCES, 0.0, GoalSettings())
     assert [(e.token, e.verdict) for e in refused.ended] == [(bad, Verdict.INVALID_JOINTS)]
     assert refused.ended[0].text == 'unknown joint(s) wrist'
-    partial = sim.start_goal(worse, arrays(['joint1'], [(1.0, [0.1])]), 0.3, NO_TOLERANCES,
-                             0.0, GoalSettings())
+    partial = start_goal(sim, worse, arrays(['joint1'], [(1.0, [0.1])]), 0.3, NO_TOLERANCES,
+                         0.0, GoalSettings())
     assert partial.ended[0].verdict is Verdict.INVALID_JOINTS
     assert partial.ended[0].text.startswith('joint(s) joint2, joint3, joint4, joint5, joint6 '
                                             'missing')
-    timeless = sim.start_goal(worse, arrays(PUMA.joint_names, [(-1.0, [0.1] * 6)]), 0.3,
-                              NO_TOLERANCES, 0.0, GoalSettings())
+    timeless = start_goal(sim, worse, arrays(PUMA.joint_names, [(-1.0, [0.1] * 6)]), 0.3,
+                          NO_TOLERANCES, 0.0, GoalSettings())
     assert timeless.ended[0].verdict is Verdict.INVALID_GOAL
     assert sim.goal.token is good
     assert [e.verdict for e in run(sim, 0.3)] == [Verdict.SUCCESSFUL]
@@ -121,10 +130,10 @@ def test_a_bad_goal_is_ended_with_invalid_joints_and_the_running_one_goes_on():
 def test_a_good_goal_preempts_the_running_one_and_a_command_takes_over():
     sim = simulator()
     first, second = object(), object()
-    sim.start_goal(first, arrays(PUMA.joint_names, [(1.0, [0.5] * 6)]), 0.0, NO_TOLERANCES,
-                   0.0, GoalSettings())
-    preempting = sim.start_goal(second, arrays(PUMA.joint_names, [(1.0, [0.2] * 6)]), 0.0,
-                                NO_TOLERANCES, 0.0, GoalSettings())
+    start_goal(sim, first, arrays(PUMA.joint_names, [(1.0, [0.5] * 6)]), 0.0, NO_TOLERANCES,
+               0.0, GoalSettings())
+    preempting = start_goal(sim, second, arrays(PUMA.joint_names, [(1.0, [0.2] * 6)]), 0.0,
+                            NO_TOLERANCES, 0.0, GoalSettings())
     assert [(e.token, e.verdict, e.text) for e in preempting.ended] == [
         (first, Verdict.INVALID_GOAL, 'preempted by a new FollowJointTrajectory goal')]
     taken = sim.command(['joint1'], [0.1])
@@ -136,8 +145,8 @@ def test_a_good_goal_preempts_the_running_one_and_a_command_takes_over():
 def test_a_robot_held_back_by_its_speed_limit_violates_the_path_tolerance():
     sim = simulator(speed=0.1)
     token = object()
-    sim.start_goal(token, arrays(['joint1'], [(0.5, [1.0])]), 0.0, ([('joint1', 0.05, 0.0)], []),
-                   0.0, GoalSettings(allow_partial_joints_goal=True))
+    start_goal(sim, token, arrays(['joint1'], [(0.5, [1.0])]), 0.0, ([('joint1', 0.05, 0.0)], []),
+               0.0, GoalSettings(allow_partial_joints_goal=True))
     ended = run(sim)
     assert [e.verdict for e in ended] == [Verdict.PATH_TOLERANCE_VIOLATED]
     assert ended[0].text.startswith('path tolerance violated: joint1: position off by ')
@@ -147,8 +156,8 @@ def test_a_robot_held_back_by_its_speed_limit_violates_the_path_tolerance():
 def test_a_goal_that_comes_to_rest_outside_its_tolerance_is_judged_at_once():
     sim = simulator()
     beyond = PUMA.upper[1] + 0.5  # clamped into the limits: it can never be reached
-    started = sim.start_goal(object(), arrays(['joint2'], [(0.2, [beyond])]), 0.0,
-                             NO_TOLERANCES, 0.0, GoalSettings(allow_partial_joints_goal=True))
+    started = start_goal(sim, object(), arrays(['joint2'], [(0.2, [beyond])]), 0.0,
+                         NO_TOLERANCES, 0.0, GoalSettings(allow_partial_joints_goal=True))
     assert started.notes[0][0] == 'FollowJointTrajectory clamped to the limits'
     ended = run(sim)
     assert [e.verdict for e in ended] == [Verdict.GOAL_TOLERANCE_VIOLATED]
@@ -158,8 +167,8 @@ def test_a_goal_that_comes_to_rest_outside_its_tolerance_is_judged_at_once():
 def test_a_cancel_holds_the_robot_and_ends_the_goal_canceled():
     sim = simulator()
     token = object()
-    sim.start_goal(token, arrays(['joint1'], [(1.0, [1.0])]), 0.0, NO_TOLERANCES, 0.0,
-                   GoalSettings(allow_partial_joints_goal=True))
+    start_goal(sim, token, arrays(['joint1'], [(1.0, [1.0])]), 0.0, NO_TOLERANCES, 0.0,
+               GoalSettings(allow_partial_joints_goal=True))
     sim.step(0.5)
     held = sim.q.copy()
     canceled = sim.cancel_goal(token)
@@ -174,8 +183,8 @@ def test_a_protective_stop_halts_before_the_obstacle_and_aborts_the_goal():
     checker = CollisionChecker(BodyModel(PUMA), obstacles=[sphere()])
     sim = simulator(mode='stop', obstacles=[sphere()])
     token = object()
-    sim.start_goal(token, arrays(PUMA.joint_names, [(0.5, RAISED)]), 0.0, NO_TOLERANCES, 0.0,
-                   GoalSettings())
+    start_goal(sim, token, arrays(PUMA.joint_names, [(0.5, RAISED)]), 0.0, NO_TOLERANCES, 0.0,
+               GoalSettings())
     ended = run(sim)
     assert [e.verdict for e in ended] == [Verdict.PATH_TOLERANCE_VIOLATED]
     assert ended[0].text.startswith('collision: link3 and obstacle cell/4')
@@ -245,3 +254,16 @@ def test_any_finite_command_leaves_the_robot_inside_its_limits_at_the_clamped_ta
         i = PUMA.joint_index[name]
         expected[i] = min(max(value, PUMA.lower[i]), PUMA.upper[i])
     np.testing.assert_array_equal(sim.q, expected)
+
+
+def test_a_goal_prepared_for_a_robot_since_replaced_is_ended_and_nothing_moves():
+    sim = simulator()
+    prepared = prepare_goal(PUMA, arrays(PUMA.joint_names, [(0.5, [0.3] * 6)]), NO_TOLERANCES,
+                            0.0, GoalSettings())
+    other = load_preset('puma560')
+    sim.install(other, BodyModel(other))
+    token = object()
+    outcome = sim.start_goal(token, prepared, 0.0)
+    assert [(e.token, e.verdict, e.text) for e in outcome.ended] == [
+        (token, Verdict.INVALID_GOAL, 'another robot was set while the goal was checked')]
+    assert not outcome.moving and sim.goal is None

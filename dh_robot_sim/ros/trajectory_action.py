@@ -32,7 +32,7 @@ from .qos import DEFAULT_DEPTH
 from ..concurrency import MAX_UNPACK_REST
 from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_VALUES, trajectory_size_problem,
                       TrajectoryRefused)
-from ..simulator import GoalSettings
+from ..simulator import GoalSettings, prepare_goal
 from ..tolerances import ToleranceRefused, Verdict
 
 try:
@@ -211,13 +211,19 @@ class TrajectoryServer:
             self._goals[bytes(handle.goal_id.uuid)] = goal
         try:
             request = handle.request
-            unpacked = self._unpack(request)
+            arrays, stamp, tolerances, goal_time = self._unpack(request)
         except (TrajectoryRefused, ToleranceRefused) as refusal:
             goal.end('abort', Result.INVALID_GOAL, str(refusal))
-            unpacked = None
+            handle.execute()
+            return
+        goal.names = arrays[0]
+        try:  # built here, so that a goal at the caps costs the command path nothing
+            prepared = prepare_goal(self._node.simulator.robot, arrays, tolerances,
+                                    goal_time, self._goal_settings())
+        except (ValueError, ToleranceRefused) as refusal:
+            prepared = refusal
         handle.execute()
-        if unpacked is not None:
-            self._handoff.hand(lambda: self._start(goal, *unpacked))
+        self._handoff.hand(lambda: self._start(goal, prepared, stamp))
 
     def _unpack(self, request):
         """Return the goal's trajectory arrays, stamp and tolerances, or raise a refusal."""
@@ -280,16 +286,17 @@ class TrajectoryServer:
         return feedback
 
     # ------------------------------------------------------------ node thread
-    def _start(self, goal, arrays, stamp, tolerances, goal_time):
-        """Start following ``goal``; a bad one is refused and the one running goes on."""
-        node = self._node
-        settings = GoalSettings(*(self._settings(name) for name in (
+    def _goal_settings(self):
+        """Return the GoalSettings a goal is prepared with: the controller's parameters."""
+        return GoalSettings(*(self._settings(name) for name in (
             'allow_partial_joints_goal', 'path_tolerance', 'goal_tolerance',
             'goal_time_tolerance')))
+
+    def _start(self, goal, prepared, stamp):
+        """Start following ``goal`` (node's thread); a refused one ends, the running goes on."""
+        node = self._node
         start = stamp_seconds(stamp) if stamp.sec or stamp.nanosec else node.now()
-        goal.names = arrays[0]
-        node.apply(node.simulator.start_goal(goal, arrays, start, tolerances, goal_time,
-                                             settings))
+        node.apply(node.simulator.start_goal(goal, prepared, start))
 
     def _cancel_on_node(self, goal):
         self._node.apply(self._node.simulator.cancel_goal(goal))
