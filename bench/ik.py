@@ -8,8 +8,9 @@ Random reachable poses (fk of configurations uniform inside the limits) of the P
 example3 (UR5) and random 6R arms (a new arm every 10 targets). Each target is solved by
 both, alternating which goes first. A solution counts when it is inside the limits and its
 pose is exact: position and orientation errors below 1e-9 ("success" is each solver's own
-verdict; the toolbox's default tolerance is 1e-6). Times are per solve and include building
-our table of IK starts on a robot's first solve.
+verdict; the toolbox's default tolerance is 1e-6). Times are per solve: ours is an
+IkSolver per robot, its table of IK starts sampled once before the robot's first timed solve
+(as the node samples it when it installs a robot), so no time includes it.
 """
 
 import math
@@ -18,6 +19,7 @@ import sys
 import time
 
 from dh_robot_sim import load_preset, Robot
+from dh_robot_sim.ik import IkSolver
 import numpy as np
 
 EXACT = 1e-9
@@ -86,9 +88,13 @@ def main():
     rng = np.random.default_rng(2026)
     results = {}
     twins = {}
+    solver = None
     for k, (label, robot, target) in enumerate(cases(count, rng)):
         row = results.setdefault(label, {'ours': [], 'toolbox': []})
-        solvers = [('ours', lambda: _outcome(robot.ik(target)))]
+        if solver is None or solver.robot is not robot:
+            solver = IkSolver(robot)
+            solver.prepare()
+        solvers = [('ours', lambda: _outcome(solver.solve(target)))]
         if rtb is not None:
             if id(robot) not in twins:
                 twins = {id(robot): toolbox_twin(robot, rtb)}

@@ -16,7 +16,7 @@ import numpy as np
 
 from .bodies import (BodyModel, CARRIAGE_PER_JOINT_RADIUS, JOINT_LENGTH_PER_SIZE,
                      JOINT_RADIUS_PER_SIZE, robot_size)
-from .kinematics import rot_z
+from .kinematics import rot_z, STANDARD
 
 GREEN = (0.1, 0.65, 0.2, 1.0)
 RED = (0.9, 0.05, 0.05, 1.0)
@@ -214,7 +214,7 @@ class RobotScene:
         robot = self.robot
         axes = []
         for i in range(robot.dof):
-            if robot.convention == 'standard':
+            if robot.convention == STANDARD:
                 axis = frames[i].copy()
                 if not robot.is_revolute[i]:
                     d = q[i] + robot.joint_offset[i]
@@ -234,69 +234,96 @@ class RobotScene:
         robot = self.robot
         frames = robot.frames(q)
         tool = frames[-1] @ robot.tool
+        specs = self._joint_markers(frames, q)
+        specs.append(self._links_marker(frames, colliding))
+        specs.append(MarkerSpec('base', 0, 'TRIANGLE_LIST', robot.base, (1.0, 1.0, 1.0),
+                                GREEN, self.cone, static=True))
+        specs.extend(self._gripper_markers(tool))
+        specs.extend(self._projection_markers(tool[:3, 3]))
+        specs.append(MarkerSpec('room', 0, 'LINE_LIST', IDENTITY, (0.003 * self.size,) * 3,
+                                ROOM_GREY, self.room_lines, static=True))
+        if self.show_frames:
+            specs.append(self._frame_axes_marker(frames))
+        if self.show_readout:
+            specs.append(self._readout_marker(tool))
+        return specs
+
+    def _joint_markers(self, frames, q):
+        """
+        Return the joints' markers at ``q``, from the D-H ``frames`` (world, m).
+
+        A blue cylinder along a revolute joint's axis; an orange cube at a prismatic
+        joint's carriage, and its rail from joint_min to joint_max (ids dof + i).
+        """
+        robot = self.robot
         specs = []
-        axes = self.joint_axes(frames, q)
-        for i, axis in enumerate(axes):
+        for i, axis in enumerate(self.joint_axes(frames, q)):
             if robot.is_revolute[i]:
                 specs.append(MarkerSpec('joints', i, 'CYLINDER', axis,
                                         (2 * self.joint_radius, 2 * self.joint_radius,
                                          self.joint_length), REVOLUTE_BLUE))
-            else:
-                cube = CARRIAGE_PER_JOINT_RADIUS * self.joint_radius
-                specs.append(MarkerSpec('joints', i, 'CUBE', axis, (cube, cube, cube),
-                                        PRISMATIC_ORANGE))
-                offset = robot.joint_offset[i]
-                rail_frame = _translated(axis, np.array([0.0, 0.0, -(q[i] + offset)]))
-                rail = np.array([[0.0, 0.0, robot.lower[i] + offset],
-                                 [0.0, 0.0, robot.upper[i] + offset]])
-                specs.append(MarkerSpec('joints', robot.dof + i, 'LINE_LIST', rail_frame,
-                                        (0.3 * self.link_width,) * 3, RAIL_GREY, rail))
+                continue
+            cube = CARRIAGE_PER_JOINT_RADIUS * self.joint_radius
+            specs.append(MarkerSpec('joints', i, 'CUBE', axis, (cube, cube, cube),
+                                    PRISMATIC_ORANGE))
+            offset = robot.joint_offset[i]
+            rail_frame = _translated(axis, np.array([0.0, 0.0, -(q[i] + offset)]))
+            rail = np.array([[0.0, 0.0, robot.lower[i] + offset],
+                             [0.0, 0.0, robot.upper[i] + offset]])
+            specs.append(MarkerSpec('joints', robot.dof + i, 'LINE_LIST', rail_frame,
+                                    (0.3 * self.link_width,) * 3, RAIL_GREY, rail))
+        return specs
+
+    def _links_marker(self, frames, colliding):
+        """Return the links as one LINE_LIST in the world, those in ``colliding`` red."""
         link_points = self.bodies.segments(frames).reshape(-1, 3)
         link_colours = [COLLIDING_RED if k in colliding else LINK_GREY
                         for k in range(len(self.bodies)) for _ in range(2)]
-        specs.append(MarkerSpec('links', 0, 'LINE_LIST', IDENTITY,
-                                (self.link_width,) * 3, LINK_GREY, link_points,
-                                moving_points=True, colors=link_colours))
-        specs.append(MarkerSpec('base', 0, 'TRIANGLE_LIST', robot.base, (1.0, 1.0, 1.0),
-                                GREEN, self.cone, static=True))
-        g = self.gripper
-        for k, (offset, scale) in enumerate((
-                ((0.0, 0.0, 0.1 * g), (0.25 * g, 1.0 * g, 0.2 * g)),
-                ((0.0, 0.4 * g, 0.6 * g), (0.2 * g, 0.12 * g, 0.8 * g)),
-                ((0.0, -0.4 * g, 0.6 * g), (0.2 * g, 0.12 * g, 0.8 * g)))):
-            specs.append(MarkerSpec('end_effector', k, 'CUBE',
-                                    _translated(tool, np.array(offset)), scale, GRIPPER_GREY))
-        point = tool[:3, 3]
+        return MarkerSpec('links', 0, 'LINE_LIST', IDENTITY, (self.link_width,) * 3,
+                          LINK_GREY, link_points, moving_points=True, colors=link_colours)
+
+    def _gripper_markers(self, tool):
+        """Return the gripper at the 4x4 tool pose ``tool``: its palm and two fingers (cubes)."""
+        size = self.gripper
+        palm = ((0.0, 0.0, 0.1 * size), (0.25 * size, 1.0 * size, 0.2 * size))
+        finger_scale = (0.2 * size, 0.12 * size, 0.8 * size)
+        left = ((0.0, 0.4 * size, 0.6 * size), finger_scale)
+        right = ((0.0, -0.4 * size, 0.6 * size), finger_scale)
+        return [MarkerSpec('end_effector', k, 'CUBE', _translated(tool, np.array(offset)),
+                           scale, GRIPPER_GREY)
+                for k, (offset, scale) in enumerate((palm, left, right))]
+
+    def _projection_markers(self, point):
+        """
+        Return the end-effector ``point`` (world, m) in red, and its shadows on the room.
+
+        One marker for the three shadows: each marker costs rclpy about as much as its
+        points do, and a move resends them all; one more for the lines from the point.
+        """
         shadows = self.projections(point)
-        specs.append(MarkerSpec('projection', 0, 'SPHERE', _at(point),
-                                (0.06 * self.size,) * 3, RED))
-        # one marker for the three shadows: each marker costs rclpy about as much as its
-        # points do, and a move resends them all
-        specs.append(MarkerSpec('projection', 1, 'SPHERE_LIST', IDENTITY,
-                                (0.035 * self.size,) * 3, DARK_RED, np.array(shadows),
-                                moving_points=True))
-        specs.append(MarkerSpec('projection', 2, 'LINE_LIST', IDENTITY,
-                                (0.004 * self.size,) * 3, DARK_RED,
-                                np.array([p for s in shadows for p in (point, s)]),
-                                moving_points=True))
-        specs.append(MarkerSpec('room', 0, 'LINE_LIST', IDENTITY, (0.003 * self.size,) * 3,
-                                ROOM_GREY, self.room_lines, static=True))
-        if self.show_frames:
-            length = 0.1 * self.size
-            # every frame's x, y, z axes as line pairs in one world-frame LINE_LIST
-            tips = frames[:, :3, 3][:, None, :] + length * frames[:, :3, :3].transpose(0, 2, 1)
-            starts = np.repeat(frames[:, None, :3, 3], 3, axis=1)
-            axis_points = np.stack([starts, tips], axis=2).reshape(-1, 3)
-            specs.append(MarkerSpec('frames', 0, 'LINE_LIST', IDENTITY,
-                                    (0.006 * self.size,) * 3, AXIS_COLOURS[0], axis_points,
-                                    moving_points=True,
-                                    colors=AXIS_POINT_COLOURS * len(frames)))
-        if self.show_readout:
-            corner = np.array([self.room_min[0], self.room_max[1], self.room_max[2]])
-            specs.append(MarkerSpec('readout', 0, 'TEXT_VIEW_FACING', _at(corner),
-                                    (0.045 * self.size,) * 3, TEXT_WHITE,
-                                    text=readout_text(tool)))
-        return specs
+        return [
+            MarkerSpec('projection', 0, 'SPHERE', _at(point), (0.06 * self.size,) * 3, RED),
+            MarkerSpec('projection', 1, 'SPHERE_LIST', IDENTITY, (0.035 * self.size,) * 3,
+                       DARK_RED, np.array(shadows), moving_points=True),
+            MarkerSpec('projection', 2, 'LINE_LIST', IDENTITY, (0.004 * self.size,) * 3,
+                       DARK_RED, np.array([p for s in shadows for p in (point, s)]),
+                       moving_points=True)]
+
+    def _frame_axes_marker(self, frames):
+        """Return every D-H frame's x, y, z axes as red, green, blue line pairs in the world."""
+        length = 0.1 * self.size
+        tips = frames[:, :3, 3][:, None, :] + length * frames[:, :3, :3].transpose(0, 2, 1)
+        starts = np.repeat(frames[:, None, :3, 3], 3, axis=1)
+        axis_points = np.stack([starts, tips], axis=2).reshape(-1, 3)
+        return MarkerSpec('frames', 0, 'LINE_LIST', IDENTITY, (0.006 * self.size,) * 3,
+                          AXIS_COLOURS[0], axis_points, moving_points=True,
+                          colors=AXIS_POINT_COLOURS * len(frames))
+
+    def _readout_marker(self, tool):
+        """Return the n, o, a, P readout of the 4x4 tool pose, in the room's top back corner."""
+        corner = np.array([self.room_min[0], self.room_max[1], self.room_max[2]])
+        return MarkerSpec('readout', 0, 'TEXT_VIEW_FACING', _at(corner),
+                          (0.045 * self.size,) * 3, TEXT_WHITE, text=readout_text(tool))
 
 
 __all__ = ['MARKER_KINDS', 'MarkerSpec', 'RobotScene', 'cone_triangles', 'readout_text']

@@ -81,6 +81,53 @@ def trajectory_size_problem(points, joints=None):
     return None
 
 
+def _check_joint_names(robot, names):
+    """Raise TrajectoryRefused unless ``names`` are joints of ``robot``, each named once."""
+    if not names:
+        raise TrajectoryRefused('no joint_names')
+    unknown = [n for n in names if n not in robot.joint_index]
+    if unknown:
+        raise TrajectoryRefused(f"unknown joint(s) {', '.join(unknown)}")
+    repeated = repeated_names(names)  # linear: a peer may send 100 000 names
+    if repeated:
+        raise TrajectoryRefused(f"joint(s) named twice: {', '.join(repeated)}")
+
+
+def _check_point(k, time_from_start, positions, velocities, accelerations, width):
+    """
+    Raise TrajectoryRefused, naming point ``k``, unless it is a point of ``width`` joints.
+
+    ``time_from_start``: its time (s), finite, from 0 to MAX_TRAJECTORY_TIME; one position
+    per joint, and no velocities or one per joint (accelerations likewise, and only with
+    velocities), all finite and within MAX_TRAJECTORY_VELOCITY and _ACCELERATION.
+    """
+    if len(positions) != width:
+        raise TrajectoryRefused(f'point {k}: {len(positions)} positions for {width} joints')
+    if len(velocities) not in (0, width):
+        raise TrajectoryRefused(f'point {k}: {len(velocities)} velocities for {width} joints '
+                                '(give none or one per joint)')
+    if len(accelerations) not in (0, width):
+        raise TrajectoryRefused(f'point {k}: {len(accelerations)} accelerations for {width} '
+                                'joints (give none or one per joint)')
+    if len(accelerations) and not len(velocities):
+        raise TrajectoryRefused(f'point {k}: accelerations need velocities')
+    if not (math.isfinite(time_from_start) and all(map(math.isfinite, positions))
+            and all(map(math.isfinite, velocities)) and all(map(math.isfinite, accelerations))):
+        raise TrajectoryRefused(f'point {k}: a time, position, velocity or '
+                                'acceleration is NaN or infinite')
+    if time_from_start < 0:
+        raise TrajectoryRefused(f'point {k}: time_from_start {time_from_start:g} s is negative')
+    if time_from_start > MAX_TRAJECTORY_TIME:
+        raise TrajectoryRefused(f'point {k}: time_from_start {time_from_start:g} s is beyond '
+                                f'{MAX_TRAJECTORY_TIME:g} s')
+    if any(abs(value) > MAX_TRAJECTORY_VELOCITY for value in velocities):
+        raise TrajectoryRefused(f'point {k}: a velocity beyond '
+                                f'{MAX_TRAJECTORY_VELOCITY:g} (rad/s or m/s)')
+    if any(abs(value) > MAX_TRAJECTORY_ACCELERATION for value in accelerations):
+        raise TrajectoryRefused(f'point {k}: an acceleration beyond '
+                                f'{MAX_TRAJECTORY_ACCELERATION:g} (rad/s^2 or m/s^2)')
+
+
 class Trajectory:
     """
     A validated joint trajectory of some of a robot's joints.
@@ -94,14 +141,7 @@ class Trajectory:
     """
 
     def __init__(self, robot, names, times, positions, velocities, accelerations=None):
-        if not names:
-            raise TrajectoryRefused('no joint_names')
-        unknown = [n for n in names if n not in robot.joint_index]
-        if unknown:
-            raise TrajectoryRefused(f"unknown joint(s) {', '.join(unknown)}")
-        repeated = repeated_names(names)  # linear: a peer may send 100 000 names
-        if repeated:
-            raise TrajectoryRefused(f"joint(s) named twice: {', '.join(repeated)}")
+        _check_joint_names(robot, names)
         if not len(times):
             raise TrajectoryRefused('no points')
         width = len(names)
@@ -115,52 +155,32 @@ class Trajectory:
                 or len(accelerations) != len(times):
             raise TrajectoryRefused('the points have positions, velocities or accelerations '
                                     'missing')
-        for k, (t, p, v, a) in enumerate(zip(times, positions, velocities, accelerations)):
-            if len(p) != width:
-                raise TrajectoryRefused(f'point {k}: {len(p)} positions for {width} joints')
-            if len(v) not in (0, width):
-                raise TrajectoryRefused(f'point {k}: {len(v)} velocities for {width} joints '
-                                        '(give none or one per joint)')
-            if len(a) not in (0, width):
-                raise TrajectoryRefused(f'point {k}: {len(a)} accelerations for {width} joints '
-                                        '(give none or one per joint)')
-            if len(a) and not len(v):
-                raise TrajectoryRefused(f'point {k}: accelerations need velocities')
-            if not (math.isfinite(t) and all(map(math.isfinite, p))
-                    and all(map(math.isfinite, v)) and all(map(math.isfinite, a))):
-                raise TrajectoryRefused(f'point {k}: a time, position, velocity or '
-                                        'acceleration is NaN or infinite')
-            if t < 0:
-                raise TrajectoryRefused(f'point {k}: time_from_start {t:g} s is negative')
-            if t > MAX_TRAJECTORY_TIME:
-                raise TrajectoryRefused(f'point {k}: time_from_start {t:g} s is beyond '
-                                        f'{MAX_TRAJECTORY_TIME:g} s')
-            if any(abs(value) > MAX_TRAJECTORY_VELOCITY for value in v):
-                raise TrajectoryRefused(f'point {k}: a velocity beyond '
-                                        f'{MAX_TRAJECTORY_VELOCITY:g} (rad/s or m/s)')
-            if any(abs(value) > MAX_TRAJECTORY_ACCELERATION for value in a):
-                raise TrajectoryRefused(f'point {k}: an acceleration beyond '
-                                        f'{MAX_TRAJECTORY_ACCELERATION:g} (rad/s^2 or m/s^2)')
-            if k and t <= times[k - 1]:
-                raise TrajectoryRefused(f'point {k}: time_from_start {t:g} s is not after '
-                                        f'point {k - 1} ({times[k - 1]:g} s)')
+        for k, point in enumerate(zip(times, positions, velocities, accelerations)):
+            _check_point(k, *point, width)
+            if k and times[k] <= times[k - 1]:
+                raise TrajectoryRefused(f'point {k}: time_from_start {times[k]:g} s is not '
+                                        f'after point {k - 1} ({times[k - 1]:g} s)')
         self.times = np.array(times, dtype=float)
-        raw = np.array(positions, dtype=float).reshape(len(times), width)
+        self.requested = np.array(positions, dtype=float).reshape(len(times), width)
         lower, upper = robot.lower[self.joints], robot.upper[self.joints]
-        self.requested = raw
-        self.positions = np.clip(raw, lower, upper)
-        self.clamped = []
-        for column, joint in enumerate(self.joints):
-            excess = np.abs(raw[:, column] - self.positions[:, column])
-            if excess.max() > 0:
-                self.clamped.append(f'{robot.joint_names[joint]} by up to {excess.max():.6g} '
-                                    f'(limits [{lower[column]:.6g}, {upper[column]:.6g}])')
+        self.positions = np.clip(self.requested, lower, upper)
+        self.clamped = self._clamp_warnings(robot, lower, upper)
         cubic = all(len(v) == width for v in velocities)
         self.velocities = np.array(velocities, dtype=float).reshape(len(times), width) \
             if cubic else None
         quintic = cubic and all(len(a) == width for a in accelerations)
         self.accelerations = np.array(accelerations, dtype=float).reshape(
             len(times), width) if quintic else None
+
+    def _clamp_warnings(self, robot, lower, upper):
+        """Return a warning per moved joint whose requested positions lay outside its limits."""
+        warnings = []
+        for column, joint in enumerate(self.joints):
+            excess = np.abs(self.requested[:, column] - self.positions[:, column])
+            if excess.max() > 0:
+                warnings.append(f'{robot.joint_names[joint]} by up to {excess.max():.6g} '
+                                f'(limits [{lower[column]:.6g}, {upper[column]:.6g}])')
+        return warnings
 
     @property
     def duration(self):

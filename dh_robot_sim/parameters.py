@@ -21,18 +21,17 @@ import numpy as np
 from .collision import SMALLEST_OBSTACLE
 from .kinematics import CONVENTIONS, matrix_to_rpy, xyz_rpy_to_transform
 from .motion import velocity_limits
-from .robot import JOINT_TYPES, MAX_JOINTS, REVOLUTE, Robot, STANDARD
+from .robot import (JOINT_TYPES, MAX_JOINTS, REVOLUTE, Robot, SMALLEST_NORMAL, STANDARD,
+                    TABLE_FIELDS)
 from .urdf import frame_problem
 from .workspace import DEFAULT_SAMPLES
 
 MAX_WORKSPACE_SAMPLES = 200000
 
-TABLE_PARAMETERS = ('joint_names', 'joint_types', 'theta', 'd', 'a', 'alpha',
-                    'joint_min', 'joint_max', 'joint_offset')
+TABLE_PARAMETERS = ('joint_names', 'joint_types') + TABLE_FIELDS
 POSE_PARAMETERS = ('base_xyz', 'base_rpy', 'tool_xyz', 'tool_rpy')
 ROBOT_PARAMETERS = TABLE_PARAMETERS + ('convention',) + POSE_PARAMETERS
-COLUMNS = ('theta', 'd', 'a', 'alpha', 'joint_min', 'joint_max', 'joint_offset')
-NUMBER_LISTS = COLUMNS + POSE_PARAMETERS
+NUMBER_LISTS = TABLE_FIELDS + POSE_PARAMETERS
 # The files in config/robots: the seed's examples and textbook arms, then real arms by maker.
 PRESET_GROUPS = (
     ('the seed and textbooks', ('default', 'puma560', 'example1', 'example2', 'example3',
@@ -55,7 +54,6 @@ def _is_number(value):
 
 
 MAX_TEXT = 4096  # characters of a path or a preset name
-SMALLEST_NUMBER = 2.2250738585072014e-308  # below it (subnormal) rcl cannot read a number back
 
 
 def string_list(name, value):
@@ -75,9 +73,9 @@ def number_list(name, value):
             _is_number(v) for v in value):
         if len(value) > MAX_JOINTS:
             return f'{name} must be a list of numbers: {len(value)}, more than {MAX_JOINTS}'
-        if any(v != 0 and abs(v) < SMALLEST_NUMBER for v in value):
+        if any(v != 0 and abs(v) < SMALLEST_NORMAL for v in value):
             return (f'{name} must be a list of numbers: a subnormal number (below '
-                    f'{SMALLEST_NUMBER:.3g} in magnitude) cannot be saved; write 0')
+                    f'{SMALLEST_NORMAL:.3g} in magnitude) cannot be saved; write 0')
         return None
     return f'{name} must be a list of numbers'
 
@@ -263,8 +261,8 @@ def _triple(name, description):
                          'zeros', dynamic_typing=True)
 
 
-def parameter_table():
-    """Return every dh_sim_node parameter as a ParameterSpec, in the README's order."""
+def _robot_specs():
+    """Return the parameters of the robot itself: the preset, the D-H table, base and tool."""
     return (
         ParameterSpec('preset', 'string', 'default',
                       'preset name or preset/params YAML path; fills the table parameters at '
@@ -295,6 +293,12 @@ def parameter_table():
         _triple('base_rpy', 'orientation of D-H frame 0 in frame_id, roll pitch yaw (rad)'),
         _triple('tool_xyz', 'tool position in the last D-H frame (m)'),
         _triple('tool_rpy', 'tool orientation in the last D-H frame, roll pitch yaw (rad)'),
+    )
+
+
+def _publishing_specs():
+    """Return the parameters of what the node publishes: frames, rates, markers, workspace."""
+    return (
         ParameterSpec('frame_id', 'string', 'world', 'frame of the published pose and markers: '
                       "a TF frame name, not one of the robot's own links", frame, '`world`',
                       read_only=True),
@@ -324,6 +328,12 @@ def parameter_table():
                       f'configurations sampled by ~/workspace (1 to {MAX_WORKSPACE_SAMPLES:,})',
                       count_between(1, MAX_WORKSPACE_SAMPLES), str(DEFAULT_SAMPLES),
                       dynamic_typing=True),
+    )
+
+
+def _motion_specs():
+    """Return the parameters of motion: speed limits, the trajectory controller, tolerances."""
+    return (
         ParameterSpec('max_joint_velocity', 'double or double[]', 0.0,
                       'joint speed limits (rad/s or m/s, 1e-6 to 1e6): one for all or one per '
                       'joint; 0 = instantaneous', speed, '0', dynamic_typing=True),
@@ -351,6 +361,12 @@ def parameter_table():
                       "a goal's default time after its last point to be within the goal "
                       'tolerance (s, 0 to 1e6; 0 = until the robot comes to rest)', tolerance,
                       '0', dynamic_typing=True),
+    )
+
+
+def _collision_specs():
+    """Return the parameters of the collision check and the link capsules."""
+    return (
         ParameterSpec('collision_check', 'string or false', 'warn',
                       'what a collision of the links (with each other, the floor or '
                       "obstacles) does: 'off' (not checked), 'warn' (a warning, the bodies red "
@@ -367,6 +383,12 @@ def parameter_table():
         ParameterSpec('workspace_collision_free', 'bool', False,
                       '~/workspace leaves out the samples in which the robot collides with '
                       'itself', flag, 'false'),
+    )
+
+
+def _simulation_and_saving_specs():
+    """Return the simulation rate and where ~/save writes."""
+    return (
         ParameterSpec('sim_rate', 'double', 100.0,
                       'rate of the motion toward targets and along trajectories (Hz, 1 to 1000)',
                       rate_between(1.0, 1000.0), '100', read_only=True, dynamic_typing=True),
@@ -377,6 +399,12 @@ def parameter_table():
                       'name of the saved robot: a file name, not a path (default: the '
                       "preset's name)", file_name, "the preset's name"),
     )
+
+
+def parameter_table():
+    """Return every dh_sim_node parameter as a ParameterSpec, in the README's order."""
+    return (_robot_specs() + _publishing_specs() + _motion_specs() + _collision_specs()
+            + _simulation_and_saving_specs())
 
 
 PARAMETERS = parameter_table()
@@ -442,7 +470,7 @@ def robot_from_parameters(params):
                          "'revolute' or 'prismatic'")
     joint_types = list(joint_types)
     table = {}
-    for field in COLUMNS:
+    for field in TABLE_FIELDS:
         value = params.get(field)
         table[field] = list(value) if isinstance(value, (list, tuple)) else value
     if scale != 1.0:
@@ -477,7 +505,7 @@ def robot_to_parameters(robot):
         return [float(v) for v in array]
 
     def angles(rotation):
-        return [0.0 if abs(v) < SMALLEST_NUMBER else float(v) for v in matrix_to_rpy(rotation)]
+        return [0.0 if abs(v) < SMALLEST_NORMAL else float(v) for v in matrix_to_rpy(rotation)]
 
     return {
         'joint_names': list(robot.joint_names),

@@ -1,10 +1,13 @@
 """Jacobian, manipulability and inverse kinematics, against Corke's toolbox and fk itself."""
 
+import gc
 import math
+import weakref
 
 from dh_robot_sim import load_preset, Robot
-from dh_robot_sim.ik import (into_limits, MAX_ITERATIONS, RANDOM_STATE, RESTARTS, solve_ik,
-                             START_SAMPLES, start_samples, START_WORK, StartTable, TOLERANCE)
+from dh_robot_sim.ik import (IkSolver, into_limits, MAX_ITERATIONS, RANDOM_STATE, RESTARTS,
+                             shared_start_table, solve_ik, START_SAMPLES, start_samples,
+                             START_WORK, StartTable, TOLERANCE)
 from dh_robot_sim.kinematics import translation
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -405,3 +408,39 @@ def test_a_solution_refused_by_accept_gives_way_to_another_and_is_the_answer_whe
     refused = solve_ik(robot, target, q0=robot.home, accept=lambda q: False)
     assert refused.success and refused.attempts == 1 + RESTARTS  # it searched on, kept it
     np.testing.assert_allclose(refused.q, first.q, atol=1e-12)
+
+
+def test_an_ik_solver_samples_its_start_table_once_and_searches_from_it():
+    robot = load_preset('puma560')
+    solver = IkSolver(robot)
+    assert solver.robot is robot and solver.starts is None
+    table = solver.prepare()
+    assert solver.starts is table and solver.prepare() is table
+    np.testing.assert_array_equal(table.configurations, StartTable(robot).configurations)
+    target = robot.fk(np.radians([30, 40, -60, 10, 20, 30]))
+    result = solver.solve(target, restarts=2)
+    assert result.success and solver.starts is table
+    np.testing.assert_array_equal(result.q, solve_ik(robot, target, starts=table, restarts=2).q)
+    lazy = IkSolver(robot)
+    np.testing.assert_array_equal(lazy.solve(target, restarts=2).q, result.q)
+    assert lazy.starts is not None
+    given = IkSolver(robot, StartTable(robot, samples=50))
+    assert given.prepare().configurations.shape == (50, 6)
+
+
+def test_robot_ik_shares_one_table_beside_the_robot_and_drops_it_with_the_robot():
+    robot = load_preset('scara')
+    assert shared_start_table(robot, sample=False) is None
+    target = robot.fk(robot.random(np.random.default_rng(8)))
+    result = robot.ik(target)
+    table = shared_start_table(robot, sample=False)
+    assert table is not None and shared_start_table(robot) is table
+    np.testing.assert_array_equal(result.q, IkSolver(robot).solve(target).q)
+    robot.prepare_ik()  # the old call: the same shared table
+    assert shared_start_table(robot, sample=False) is table
+    alive = weakref.ref(robot)
+    twin = load_preset('scara')  # equal, yet a robot of its own: a table of its own
+    assert twin == robot and shared_start_table(twin, sample=False) is None
+    del robot, result
+    gc.collect()
+    assert alive() is None  # the shared table does not keep its robot alive

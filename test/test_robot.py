@@ -1,7 +1,9 @@
 """The robot model and its forward kinematics, against numbers from outside the project."""
 
+import copy
 from functools import reduce
 import math
+import pickle
 import re
 
 from dh_robot_sim import load_preset, PRESETS, Robot
@@ -394,6 +396,31 @@ def test_a_robot_is_read_only():
                   robot.joint_offset, robot.home, robot.base, robot.tool, robot.is_revolute):
         with pytest.raises(ValueError, match='read-only'):
             array[0] = 1.0
+    with pytest.raises(TypeError):
+        robot.joint_index['joint1'] = 3
+
+
+@pytest.mark.parametrize('name', ['_theta', 'theta', 'dof', '_links', 'anything'])
+def test_no_attribute_of_a_robot_can_be_set_or_deleted_once_it_is_made(name):
+    robot = load_preset('puma560')
+    with pytest.raises(AttributeError, match=f"a Robot is immutable: cannot set '{name}'"):
+        setattr(robot, name, 1.0)
+    with pytest.raises(AttributeError, match='a Robot is immutable: cannot delete'):
+        delattr(robot, name)
+    assert robot == load_preset('puma560')
+
+
+@pytest.mark.parametrize('name', ['stanford', 'puma560_modified', 'panda'])
+def test_a_robot_pickles_and_copies_as_the_same_immutable_robot(name):
+    robot = load_preset(name)
+    for copied in (pickle.loads(pickle.dumps(robot)), copy.copy(robot), copy.deepcopy(robot)):
+        assert copied == robot and copied is not robot
+        assert copied.joint_names == robot.joint_names
+        assert not copied.home.flags.writeable
+        with pytest.raises(AttributeError):
+            copied.convention = 'modified'
+        q = robot.random(np.random.default_rng(3))
+        np.testing.assert_array_equal(copied.fk(q), robot.fk(q))
 
 
 @pytest.mark.parametrize('arguments, message', [

@@ -12,8 +12,9 @@ import xml.etree.ElementTree as ElementTree
 
 import numpy as np
 
-from ..parameters import COLUMNS, POSE_PARAMETERS
-from ..robot import JOINT_TYPES, MAX_JOINTS, PRISMATIC, REVOLUTE
+from ..kinematics import CONVENTIONS, STANDARD
+from ..parameters import POSE_PARAMETERS
+from ..robot import JOINT_TYPES, MAX_JOINTS, PRISMATIC, REVOLUTE, TABLE_FIELDS
 
 DEGREE = '°'
 METER = 'm'
@@ -97,6 +98,7 @@ def checked_joint_value(control, shown):
 
 
 def _is_finite_number(value):
+    """Return whether ``value`` is an int or float (not a bool), finite, within MAX_SHOWN."""
     return (isinstance(value, (int, float)) and not isinstance(value, bool)
             and math.isfinite(value) and abs(value) <= MAX_SHOWN)
 
@@ -114,7 +116,7 @@ def checked_cell(field, value):
     elif field == 'joint_type':
         ok = value in JOINT_TYPES
     elif field == 'convention':
-        ok = value in ('standard', 'modified')
+        ok = value in CONVENTIONS
     elif field in POSE_PARAMETERS:
         ok = (isinstance(value, (list, tuple)) and len(value) == 3
               and all(map(_is_finite_number, value)))
@@ -143,8 +145,8 @@ class TableRow:
     joint_min: float = -180.0
     joint_max: float = 180.0
     joint_offset: float = 0.0
-    # the node's values (rad / m) the row was shown from, in COLUMNS order: an unedited cell
-    # is given back exactly, not through degrees and back
+    # the node's values (rad / m) the row was shown from, in TABLE_FIELDS order: an unedited
+    # cell is given back exactly, not through degrees and back
     exact: tuple = field(default=(), compare=False, repr=False)
 
     def unit(self, column):
@@ -171,7 +173,7 @@ class Table:
     """The whole editable table: rows, the convention, and base and tool (rpy in degrees)."""
 
     rows: tuple
-    convention: str = 'standard'
+    convention: str = STANDARD
     base_xyz: tuple = (0.0, 0.0, 0.0)
     base_rpy: tuple = (0.0, 0.0, 0.0)
     tool_xyz: tuple = (0.0, 0.0, 0.0)
@@ -191,16 +193,17 @@ class Table:
             raise ValueError(f'joint_types is not a list of at most {MAX_JOINTS} words')
         names = list(parameters.get('joint_names') or [f'joint{k + 1}' for k in range(count)])
         columns = {c: list(parameters.get(c) or ([0.0] * count if c == 'joint_offset' else []))
-                   for c in COLUMNS}
+                   for c in TABLE_FIELDS}
         rows = []
         for k in range(count):
-            values = {c: float(columns[c][k]) if k < len(columns[c]) else 0.0 for c in COLUMNS}
+            values = {c: float(columns[c][k]) if k < len(columns[c]) else 0.0
+                      for c in TABLE_FIELDS}
             revolute = types[k] == REVOLUTE
-            for column in COLUMNS:
+            for column in TABLE_FIELDS:
                 if column in ('theta', 'alpha') or (revolute and column.startswith('joint_')):
                     values[column] = math.degrees(values[column])
             exact = tuple(float(columns[c][k]) if k < len(columns[c]) else 0.0
-                          for c in COLUMNS)
+                          for c in TABLE_FIELDS)
             rows.append(TableRow(names[k] if k < len(names) else f'joint{k + 1}', types[k],
                                  **values, exact=exact))
         exact_pose = tuple(tuple(float(v) for v in parameters.get(name) or (0.0, 0.0, 0.0))
@@ -210,14 +213,14 @@ class Table:
                 raise ValueError(f'{name} is {list(triple)}, not three finite numbers')
         pose = {name: tuple(math.degrees(v) if name in _ANGLE_IN_POSE else v for v in values)
                 for name, values in zip(POSE_PARAMETERS, exact_pose)}
-        return cls(tuple(rows), parameters.get('convention') or 'standard', **pose,
+        return cls(tuple(rows), parameters.get('convention') or STANDARD, **pose,
                    exact_pose=exact_pose)
 
     def to_parameters(self):
         """Return the node's robot parameters (rad / m) of this table, one list per column."""
         parameters = {'joint_names': [row.name for row in self.rows],
                       'joint_types': [row.joint_type for row in self.rows]}
-        for index, column in enumerate(COLUMNS):
+        for index, column in enumerate(TABLE_FIELDS):
             values = []
             for row in self.rows:
                 angle = column in ('theta', 'alpha') or (

@@ -16,16 +16,16 @@ import time
 
 import numpy as np
 
-from .controls import checked_cell, checked_joint_value, readout_markdown
+from .controls import checked_cell, checked_joint_value, DEGREE, readout_markdown
 from .viewer import MarkerViewer
+from ..kinematics import CONVENTIONS
 from ..markers import robot_view
 from ..parameters import PRESET_NAMES
-from ..robot import JOINT_TYPES
+from ..robot import JOINT_TYPES, TABLE_FIELDS
 
 DRAG_PAUSE = 0.5  # s without a drag update after which the gizmo follows the tool again
 EDIT_PAUSE = 1.0  # s after a person's last edit of a joint before its control follows again
 BUTTONS = ('Home', 'Random', 'Set', 'Workspace', 'Save')
-CONVENTIONS = ('standard', 'modified')
 _LABELS = {'theta': 'θ', 'alpha': 'α', 'joint_min': 'min', 'joint_max': 'max',
            'joint_offset': 'offset'}
 
@@ -63,6 +63,7 @@ class Page:
         self._framed = None  # the room the camera was last framed on
 
     def _clicked(self, service):
+        """Return a button's click handler: a person's click calls ``service`` (ROS thread)."""
         def clicked(event):
             if event.client is not None:
                 self._hand(lambda: self._simulator.call(service))
@@ -145,7 +146,7 @@ class JointControls:
         with self._folder:
             for control in controls:
                 low, high = control.shown(control.lower), control.shown(control.upper)
-                step = 0.1 if control.unit == '°' else 0.001
+                step = 0.1 if control.unit == DEGREE else 0.001
                 slider = self._server.gui.add_slider(
                     control.name, min=low, max=high, step=step,
                     initial_value=min(max(0.0, low), high),
@@ -188,8 +189,12 @@ class JointControls:
                     return
 
     def _edited(self, control, slider):
-        # A coroutine: viser awaits it on its loop right after taking the person's number,
-        # before _show can run there and write the robot's value over it.
+        """
+        Return the slider's update handler: a person's value, checked, is commanded.
+
+        A coroutine: viser awaits it on its loop right after taking the person's number,
+        before _show can run there and write the robot's value over it.
+        """
         async def edited(event):
             if event.client is None:  # the panel following joint_states: never echoed
                 return
@@ -223,6 +228,7 @@ class TableEditor:
                 self._gui.add_button(label).on_click(self._row_button(change))
 
     def _row_button(self, change):
+        """Return a row button's click handler: the table's method ``change`` makes the edit."""
         def edit():
             if self.table is not None:
                 self._edit(getattr(self.table, change)())
@@ -233,6 +239,7 @@ class TableEditor:
         return clicked
 
     def _preset_chosen(self, event):
+        """Ask the simulator for the preset a person chose (not one the panel showed)."""
         name = self.preset.value
         if event.client is None or name not in PRESET_NAMES:
             return
@@ -252,6 +259,7 @@ class TableEditor:
             self._rebuild(table)
 
     def _edit(self, table):
+        """Show ``table``, an edit of a person's not yet sent with Set."""
         self.dirty = True
         self._rebuild(table)
 
@@ -286,14 +294,14 @@ class TableEditor:
                     self._cell(gui.add_text('name', row.name), 'name', index)
                     self._cell(gui.add_dropdown('type', _options(JOINT_TYPES, row.joint_type),
                                                 initial_value=row.joint_type), 'joint_type', index)
-                    for field in ('theta', 'd', 'a', 'alpha', 'joint_min', 'joint_max',
-                                  'joint_offset'):
+                    for field in TABLE_FIELDS:
                         self._cell(gui.add_number(f'{_LABELS.get(field, field)} '
                                                   f'({row.unit(field)})',
                                                   float(getattr(row, field)), step=0.001),
                                    field, index)
 
     def _remove_cells(self):
+        """Remove every cell (and row folder) of the table shown."""
         for handle in self._cells:
             handle.remove()
         self._cells = []
@@ -347,6 +355,7 @@ class Gizmo:
             self.handle.visible = True
 
     def _dragged(self, event):
+        """Ask for the IK of the dragged position (m, world), the orientation held."""
         if event.client is None or self._tool is None:
             return
         now = time.monotonic()
