@@ -28,16 +28,23 @@ $(STAMP): $(REQUIREMENTS)
 	$(VENV)/bin/python -m pip install --quiet -r requirements/$(ROS_DISTRO).txt
 	touch $@
 
-# control_msgs and tf2_msgs are not on PyPI: the types the node uses are built into the venv
-# from interfaces/ (see its README), unless the venv has the packages from elsewhere. The
-# wheels' rosidl finds its typesupport only with both prefix paths naming the venv.
+# control_msgs, controller_manager_msgs and tf2_msgs are not on PyPI: the types the node uses
+# are built into the venv from interfaces/ (see its README). Each package is built when the
+# venv lacks its types, or when this stamp says we built it before (a changed definition), so
+# a venv that has one from elsewhere keeps it. The wheels' rosidl finds its typesupport only
+# with both prefix paths naming the venv.
 INTERFACES := $(VENV)/.interfaces-$(ROS_DISTRO)
 $(INTERFACES): $(STAMP) $(shell find interfaces -type f)
-	if [ -f $@ ] || ! $(VENV)/bin/python -c 'import control_msgs.action, tf2_msgs.msg' \
-		2>/dev/null; then source $(VENV)/bin/activate \
+	paths="" && for check in \
+		'control_msgs:import control_msgs.action; from control_msgs.msg import DynamicJointState' \
+		'controller_manager_msgs:from controller_manager_msgs.srv import SwitchController' \
+		'tf2_msgs:from tf2_msgs.msg import TFMessage'; do \
+		if [ -f $@ ] || ! $(VENV)/bin/python -c "$${check#*:}" 2>/dev/null; then \
+		paths="$$paths interfaces/$${check%%:*}"; fi; done \
+		&& if [ -n "$$paths" ]; then source $(VENV)/bin/activate \
 		&& export AMENT_PREFIX_PATH=$(CURDIR)/$(VENV) CMAKE_PREFIX_PATH=$(CURDIR)/$(VENV) \
 		CONTROL_MSGS_RELEASE=$(ROS_DISTRO) && colcon build \
-		--paths interfaces/control_msgs interfaces/tf2_msgs --merge-install \
+		--paths $$paths --merge-install \
 		--build-base build/interfaces-$(ROS_DISTRO) --install-base $(VENV) \
 		--cmake-args -DBUILD_TESTING=OFF \
 		--event-handlers console_cohesion- summary-; fi

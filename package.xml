@@ -21,6 +21,8 @@
   <exec_depend>trajectory_msgs</exec_depend>
   <!-- FollowJointTrajectory and /tf; on the PyPI route make build makes both (interfaces/) -->
   <exec_depend>control_msgs</exec_depend>
+  <exec_depend>controller_manager_msgs</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

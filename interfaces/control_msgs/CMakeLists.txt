@@ -17,6 +17,8 @@ find_package(std_msgs REQUIRED)
 find_package(trajectory_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
+  msg/DynamicJointState.msg
+  msg/InterfaceValue.msg
   msg/JointComponentTolerance.msg
   msg/JointTolerance.msg
   msg/JointTrajectoryControllerState.msg

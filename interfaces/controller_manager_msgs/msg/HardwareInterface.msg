@@ -1,0 +1,5 @@
+# One command or state interface of a hardware component.
+string name
+string data_type
+bool is_available
+bool is_claimed
