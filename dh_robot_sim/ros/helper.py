@@ -26,12 +26,17 @@ class HelperStopped(Exception):
 
 
 class HelperThread:
-    """A helper node ``_<node>_<role>`` of ``node``, spun on a daemon thread named ``role``."""
+    """
+    A helper node ``_<node>_<role>`` of ``node``, spun on a daemon thread named ``role``.
 
-    def __init__(self, node, role):
+    Given a ``name``, the node is a visible one of that name in ``node``'s namespace,
+    which takes the command line's parameters and remappings as any node does.
+    """
+
+    def __init__(self, node, role, name=None):
         self.stopping = threading.Event()
-        self.node = Node(f'_{node.get_name()}_{role}', namespace=node.get_namespace(),
-                         context=node.context, use_global_arguments=False,
+        self.node = Node(name or f'_{node.get_name()}_{role}', namespace=node.get_namespace(),
+                         context=node.context, use_global_arguments=name is not None,
                          start_parameter_services=False)
         # stop() wakes the thread with this, and destroys it only once the thread has left
         # rcl's wait: rclpy's Executor.shutdown destroys its own guard conditions at once,

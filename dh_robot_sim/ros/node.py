@@ -18,6 +18,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .collision_monitor import CollisionMonitor
 from .compat import guard_clock, quiet_publisher, quiet_subscription, take_queued
+from .controllers import Controllers
 from .conversions import stamp_seconds
 from .helper import Handoff, Later
 from .lifecycle import init_or_report, run_node, shortened, ThrottledLog
@@ -80,6 +81,8 @@ class DhSimNode(Node):
         self._tf = TfPublisher(self, self.value('frame_prefix')) \
             if self.value('publish_tf') and tf_available() else None
         self._trajectories = self._trajectory_server()
+        self._controllers = Controllers(self, self._trajectories, self._state,
+                                        self.value('controller_name'), self.value('sim_rate'))
         self._description_pub = self.create_publisher(String, 'robot_description', LATCHED,
                                                       **quiet_publisher())
         self._markers = MarkerPublisher(self, self._frame_id, self.value('marker_rate'),
@@ -100,6 +103,7 @@ class DhSimNode(Node):
         # Their threads serve peers at once: only now is there a robot to serve.
         self._workspace.start()
         self._trajectories.start()
+        self._controllers.start()
         self.get_logger().info(shortened(f'{robot!r}: {", ".join(robot.joint_names)}; commands '
                                          f'on {self._command_sub.topic_name}'))
 
@@ -148,6 +152,8 @@ class DhSimNode(Node):
         self._state.install(robot)
         self.installed_parameters = parameters
         self.settings.dof = robot.dof
+        if getattr(self, '_state_timer', None) is not None:  # a ~/set: the start-up's are new
+            self._controllers.install(robot)
         # Each of the URDF, the markers and /tf_static of 100 joints is up to 13 ms of
         # Python: they go out from turns of their own, after this state.
         self._later.run('description', self._publish_description)
@@ -279,7 +285,7 @@ class DhSimNode(Node):
 
     def destroy_node(self):
         """Stop the trajectory, ~/workspace and parameter threads, then destroy the node."""
-        for helper in ('_trajectories', '_workspace', '_parameter_server'):
+        for helper in ('_controllers', '_trajectories', '_workspace', '_parameter_server'):
             if getattr(self, helper, None) is not None:
                 getattr(self, helper).destroy()
                 setattr(self, helper, None)

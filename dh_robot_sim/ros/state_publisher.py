@@ -29,6 +29,7 @@ class StatePublisher:
         self.manipulability = publisher(Float64, 'manipulability', DEFAULT_DEPTH)
         self._state_message = None
         self._pose_message = None
+        self.broadcasting = True  # joint_states goes out: its broadcaster is active
 
     def install(self, robot):
         """Publish the state of ``robot`` from now on."""
@@ -57,7 +58,8 @@ class StatePublisher:
         self.pose.publish(pose)
         state.header.stamp = stamp
         state.position = q.tolist()
-        self.joint_states.publish(state)
+        if self.broadcasting:
+            self.joint_states.publish(state)
         if self.transform.get_subscription_count():
             self.transform.publish(transform_message(transform))
         if wants_manipulability:

@@ -95,12 +95,17 @@ class TrajectoryServer:
         self._unpack_cost = 0.0  # s the last unpacking took, and when it ended (monotonic)
         self._unpacked_at = 0.0
         self._helper = HelperThread(node, 'trajectories')
+        # False while the trajectory controller is not active: its goals are rejected and
+        # its topic is not followed, as an inactive JTC does
+        self.controller_active = True
         for topic in topics:
             # The node's own name for it: the helper takes no remapping of its own.
             taken = [None]
+            controllers = bool(controller_name) and topic.startswith(f'{controller_name}/')
             taken[0] = self._helper.node.create_subscription(
                 JointTrajectory, node.resolve_topic_name(topic),
-                lambda serialized, taken=taken: self._take(serialized, taken[0]),
+                lambda serialized, taken=taken, controllers=controllers: self._take(
+                    serialized, taken[0], controllers),
                 DEFAULT_DEPTH, raw=True, **quiet_subscription())
         self._server = None
         self._state_pub = None
@@ -122,15 +127,21 @@ class TrajectoryServer:
         """Start taking trajectories and goals, once the node has a robot to move."""
         self._helper.start()
 
-    def _take(self, serialized, subscription):
+    def _take(self, serialized, subscription, controllers=False):
         """
         Unpack a JointTrajectory (helper thread) and hand it to the node's thread.
+
+        ``controllers``: it came on the trajectory controller's topic, which an inactive
+        controller does not follow.
 
         Each replaces the one before, so of a backlog only the newest is unpacked, and of
         those unpacked while the node's thread was busy only the newest is followed. After
         an unpacking this thread rests as long as it took, so that a stream of large ones
         leaves the interpreter to the command path half the time.
         """
+        if controllers and not self.controller_active:
+            self._log('joint_trajectory ignored', 'the trajectory controller is not active')
+            return
         rest = self._unpack_cost - (time.monotonic() - self._unpacked_at)
         if rest > 0.0:
             time.sleep(min(rest, MAX_UNPACK_REST))
@@ -196,6 +207,10 @@ class TrajectoryServer:
     # ------------------------------------------------------------ helper thread
     def _goal(self, request):
         """Accept a goal (a bad one is aborted with the reason), unless too many are open."""
+        if not self.controller_active:
+            self._log('FollowJointTrajectory goal rejected', 'the trajectory controller is not '
+                      'active')
+            return GoalResponse.REJECT
         with self._lock:
             open_goals = len(self._goals)
         if open_goals >= MAX_OPEN_GOALS:
