@@ -421,9 +421,12 @@ class Simulator:
                 self.motion.stop()
                 self._end_goal(Verdict.PATH_TOLERANCE_VIOLATED, violation, outcome)
             return
+        # At rest the joints' velocity is 0, whatever the step that brought them there
+        # moved them by: with position commands, as JTC judges a goal's velocity.
+        at_rest = not self.motion.moving
         judged = goal_verdict(goal.names, tolerances, actual - trajectory.requested[-1],
-                              actual_velocity, elapsed - trajectory.duration,
-                              not self.motion.moving)
+                              0.0 * actual_velocity if at_rest else actual_velocity,
+                              elapsed - trajectory.duration, at_rest)
         if judged is not None:
             if judged[0] is not Verdict.SUCCESSFUL:
                 self.motion.stop()

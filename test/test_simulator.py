@@ -267,3 +267,11 @@ def test_a_goal_prepared_for_a_robot_since_replaced_is_ended_and_nothing_moves()
     assert [(e.token, e.verdict, e.text) for e in outcome.ended] == [
         (token, Verdict.INVALID_GOAL, 'another robot was set while the goal was checked')]
     assert not outcome.moving and sim.goal is None
+
+
+def test_a_positions_only_goal_with_a_goal_velocity_tolerance_succeeds_once_at_rest():
+    sim = simulator()
+    token = object()
+    start_goal(sim, token, arrays(PUMA.joint_names, [(0.5, [0.3] * 6)]), 0.0,
+               ([], [(name, 0.0, 0.01) for name in PUMA.joint_names]), 0.0, GoalSettings())
+    assert [(e.verdict, e.text) for e in run(sim)] == [(Verdict.SUCCESSFUL, 'goal reached')]
