@@ -1,5 +1,6 @@
 # dh_robot_sim: two commands.
 #   make test                      build with colcon and run the tests (ROS 2 Jazzy)
+#   make test-fast                 the tests that need no ROS graph, from the source tree
 #   make test ROS_DISTRO=kilted    the same on Kilted
 #   make run [ROBOT=puma560]       the simulator and its panel: open the address it prints
 # Everything is installed from PyPI into .venv/<distro>; a second run reuses it.
@@ -18,7 +19,7 @@ SOURCES := $(shell find dh_robot_sim config launch resource -type f -not -name '
 ENV := source $(VENV)/bin/activate && source install/setup.bash
 PYTEST_ARGS ?=
 
-.PHONY: test run build venv bench checks clean lint pictures params mutants
+.PHONY: test test-fast run build venv bench checks clean lint pictures params mutants
 
 venv: $(STAMP)
 
@@ -61,8 +62,43 @@ install/.built-$(ROS_DISTRO): $(STAMP) $(INTERFACES) $(SOURCES)
 build: install/.built-$(ROS_DISTRO)
 
 # -rs lists each skipped test with its reason (the browser tests without /usr/bin/chromium).
+# Most ROS tests wait (on DDS, processes, a browser) rather than compute, so with TEST_JOBS
+# above 1 (the default) the tests run in three pytest processes at once: the ones without
+# the ros mark, the browser, README and snapshot ones, and the other ros ones. Each pytest
+# has a ROS domain of its own (test/conftest.py); their reports are printed one after
+# another, and the target fails if any failed. TEST_JOBS=1 runs them in one process.
+TEST_JOBS ?= 3
+PYTEST := python -P -m pytest -p no:cacheprovider -rs $(PYTEST_ARGS)
+BROWSER_TESTS := test/test_panel.py test/test_panel_hostile.py test/test_panel_node.py \
+	test/test_readme.py test/test_snapshot.py test/test_run.py
+# $(call at_once,"ARGS" "ARGS" ...): one pytest per quoted ARGS, all at once; then each
+# report in turn; fails if any failed.
+at_once = logs=$$(mktemp -d) && pids=() && for args in $(1); do \
+	{ eval "$(PYTEST) $$args" > $$logs/$${\#pids[@]} 2>&1 & pids+=($$!); }; done && \
+	failed=0 && for k in $${!pids[@]}; do wait $${pids[$$k]} || failed=1; \
+	cat $$logs/$$k; done && rm -rf $$logs && exit $$failed
 test: build
-	$(ENV) && python -P -m pytest test/ -p no:cacheprovider -rs $(PYTEST_ARGS)
+ifeq ($(TEST_JOBS),1)
+	$(ENV) && $(PYTEST) test/
+else
+	$(ENV) && $(call at_once,"test/ -m 'not ros'" "$(BROWSER_TESTS) -m ros" \
+		"test/ $(BROWSER_TESTS:%=--ignore=%) -m ros")
+endif
+
+# The tests without the ros mark (pytest.ini), run from the source tree with the venv alone:
+# no colcon build, no install sourced; the few that look up an installed program are
+# skipped here, saying so (-rs), and make test runs them. Two pytest processes at once
+# (TEST_JOBS=1: one), the linters and the collision checks against coal in one.
+FAST_HEAVY := test/test_flake8.py test/test_pep257.py test/test_collision.py
+FAST_ENV := source $(VENV)/bin/activate && unset AMENT_PREFIX_PATH CMAKE_PREFIX_PATH && \
+	export PYTHONPATH=$(CURDIR)
+test-fast: $(STAMP)
+ifeq ($(TEST_JOBS),1)
+	$(FAST_ENV) && $(PYTEST) test/ -m 'not ros'
+else
+	$(FAST_ENV) && $(call at_once,"$(FAST_HEAVY) -m 'not ros'" \
+		"test/ $(FAST_HEAVY:%=--ignore=%) -m 'not ros'")
+endif
 
 # The simulator and its browser panel (dh_sim_run); one Ctrl-C ends both, exit code 0.
 run: build

@@ -3,13 +3,12 @@ What the bench scripts share: an isolated ROS domain, dh_sim_node subprocesses, 
 
 Every script gets a ROS domain of its own (1..100, never the one exported in the shell) on
 localhost only, starts its nodes as subprocesses and ends exactly those, by pid; a child
-also ends if the script itself is killed.
+also ends if the script itself is killed. The child processes are the tests' own
+(test/processes.py), which this module imports.
 """
 
 import os
-import signal
 import statistics
-import subprocess
 import sys
 import time
 
@@ -22,83 +21,38 @@ if 'DH_ROBOT_SIM_BENCH_DOMAIN' not in os.environ:
 os.environ['ROS_DOMAIN_ID'] = os.environ['DH_ROBOT_SIM_BENCH_DOMAIN']
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
-from ament_index_python.packages import get_package_prefix  # noqa: E402
 import rclpy  # noqa: E402
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
 
-CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
-_PR_SET_PDEATHSIG = 1
+# The child processes, their programs and ports: one implementation, test/processes.py.
+sys.path.append(os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, 'test'))
+from processes import Child, executable, free_port  # noqa: E402, F401, I100
 
 
-def end_with_parent():
-    """In a child before exec: have Linux send it SIGTERM when this script dies."""
-    import ctypes
-    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
-
-
-def executable(name):
-    """Return the path of an installed dh_robot_sim console script."""
-    return os.path.join(get_package_prefix('dh_robot_sim'), 'lib', 'dh_robot_sim', name)
-
-
-class Process:
+class Process(Child):
     """
     A subprocess started by this script; ``stop`` ends it by its pid and reaps it.
 
     With ``capture`` its standard output is a pipe to read, and its standard input one to
-    write to.
+    write to (``popen.stdout``, ``popen.stdin``).
     """
 
     def __init__(self, command, capture=False):
-        pipe_or_devnull = subprocess.PIPE if capture else subprocess.DEVNULL
-        self.popen = subprocess.Popen(command, stdin=pipe_or_devnull, stdout=pipe_or_devnull,
-                                      stderr=subprocess.PIPE, text=True,
-                                      preexec_fn=end_with_parent)
-        self.pid = self.popen.pid
+        super().__init__(command, pipes=capture)
+
+    @property
+    def popen(self):
+        """Return the subprocess.Popen of the process."""
+        return self.process
 
     @classmethod
     def simulator(cls, *ros_args):
         """Start dh_sim_node with ``ros_args``."""
         return cls([executable('dh_sim_node'), '--ros-args', *ros_args])
 
-    def alive(self):
-        """Return whether the process still runs."""
-        return self.popen.poll() is None
-
-    def rss_mb(self):
-        """Return the resident memory (MB), from /proc/<pid>/status."""
-        with open(f'/proc/{self.pid}/status') as status:
-            for line in status:
-                if line.startswith('VmRSS:'):
-                    return int(line.split()[1]) / 1024.0
-        raise RuntimeError(f'no VmRSS for pid {self.pid}')
-
-    def cpu_seconds(self):
-        """Return the CPU time used so far (user + system, s), from /proc/<pid>/stat."""
-        with open(f'/proc/{self.pid}/stat') as stat:
-            fields = stat.read().rsplit(')', 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
-
     def kill9(self):
         """End the process with SIGKILL, as a crash would, and reap it."""
-        if self.popen.returncode is not None:
-            return
-        if self.alive():
-            os.kill(self.pid, signal.SIGKILL)
-        self.popen.communicate()
-
-    def stop(self, timeout=15.0):
-        """End the process with SIGINT (SIGKILL after ``timeout``); return (code, stderr)."""
-        if self.popen.returncode is not None:
-            return self.popen.returncode, ''
-        if self.alive():
-            self.popen.send_signal(signal.SIGINT)
-        try:
-            _, err = self.popen.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            self.popen.kill()
-            _, err = self.popen.communicate()
-        return self.popen.returncode, err
+        self.kill()
 
 
 class Driver:
@@ -165,14 +119,6 @@ def stream_commands(rate, message_at):
 def command_stream(script):
     """Start ``script --commander``: a bench script's command stream in a process of its own."""
     return Process([sys.executable, os.path.abspath(script), '--commander'])
-
-
-def free_port():
-    """Return a TCP port on 127.0.0.1 that nothing listens on now."""
-    import socket
-    with socket.socket() as probe:
-        probe.bind(('127.0.0.1', 0))
-        return probe.getsockname()[1]
 
 
 def percentiles(values):

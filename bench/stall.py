@@ -374,9 +374,9 @@ def signal_times(params_file, arm, start_load, delays):
             watcher.spin_until(lambda: False, delay)
             start = time.monotonic()
             simulator.popen.send_signal(signal.SIGTERM)
-            _, err = simulator.popen.communicate(timeout=10.0)
+            simulator.popen.wait(timeout=10.0)
             seconds = time.monotonic() - start
-            yield delay, seconds, simulator.popen.returncode, 'Traceback' in err
+            yield delay, seconds, simulator.popen.returncode, 'Traceback' in simulator.stderr()
         finally:
             watcher.close()
             simulator.stop()

@@ -1,7 +1,17 @@
-"""Test-run isolation: a private ROS domain on localhost, before anything imports rclpy."""
+"""
+The tests' shared fixtures, and the run's isolation: a private ROS domain on localhost.
+
+The domain is set before anything imports rclpy. The fixtures: ``context`` (an rclpy
+Context of the test's own) and ``module_context`` (one of a module's), ``sim`` (DhSimNode
+in process, with a Probe), ``simulators`` (dh_sim_node processes of a test), ``puma`` (one
+dh_sim_node process of the Puma 560 for a module), ``follower`` (a FollowClient of it for a
+module) and ``fuzz_node`` (one in-process Puma
+560 for a module's hypothesis examples).
+"""
 
 import os
 
+from processes import NOT_INSTALLED
 import pytest
 
 
@@ -26,6 +36,16 @@ os.environ.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')
 @pytest.fixture
 def context():
     """Yield an initialised rclpy Context of the test's own, shut down after it."""
+    import rclpy
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+@pytest.fixture(scope='module')
+def module_context():
+    """Yield an initialised rclpy Context for a module's tests, shut down after them."""
     import rclpy
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
@@ -69,6 +89,66 @@ def simulators():
     yield start
     for simulator in started:
         simulator.kill()
+
+
+@pytest.fixture(scope='module')
+def puma(request):
+    """
+    Yield a dh_sim_node process of the Puma 560, for the module's tests; it must end cleanly.
+
+    A module may give its Puma more ROS arguments in ``PUMA_ROS_ARGS``.
+    """
+    from ros_harness import Simulator
+    simulator = Simulator('-p', 'preset:=puma560', *getattr(request.module, 'PUMA_ROS_ARGS', ()))
+    yield simulator
+    code, err = simulator.stop()
+    assert code == 0 and 'Traceback' not in err, err[-3000:]
+
+
+@pytest.fixture(scope='module')
+def follower(puma, module_context, request):
+    """
+    Yield the module's FollowClient, of its class ``FOLLOWER``, once it has found ``puma``.
+
+    One a module, not one a test: discovering a new node takes seconds.
+    """
+    client = request.module.FOLLOWER(module_context)
+    assert client.wait_for_server(timeout=20.0)
+    client.probe.wait_for_subscriber(timeout=20.0)
+    yield client
+    client.close()
+
+
+@pytest.fixture(scope='module')
+def fuzz_node():
+    """Yield one puma560 node in a Context of its own, for many hypothesis examples."""
+    from dh_robot_sim.ros.node import DhSimNode
+    import rclpy
+    from rclpy.parameter import Parameter
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = DhSimNode(context=ctx, parameter_overrides=[Parameter('preset', value='puma560')])
+    yield node
+    node.destroy_node()
+    rclpy.try_shutdown(context=ctx)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    """
+    Skip, saying why, a test module that asks for the installed package where none is sourced.
+
+    make test-fast runs the tests without the ``ros`` mark from the source tree, with no
+    colcon build: a module that looks up an installed program at import is skipped there,
+    and only there (with an install sourced it is collected, and fails, as any other).
+    """
+    outcome = yield
+    report = outcome.get_result()
+    if (report.failed and isinstance(collector, pytest.Module)
+            and not os.environ.get('AMENT_PREFIX_PATH')
+            and "'AMENT_PREFIX_PATH' is not set" in str(report.longrepr)):
+        report.outcome = 'skipped'
+        report.longrepr = (str(collector.path), None, f'Skipped: {NOT_INSTALLED}')
 
 
 def pytest_report_header(config):

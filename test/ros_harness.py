@@ -1,25 +1,34 @@
-"""A probe node beside the simulator, and the simulator as a subprocess of the test."""
+"""
+A probe node beside the simulator, the simulator as a subprocess, and what tests send it.
 
-import ctypes
+The probe (``Probe``) talks to a node over its topics and services; ``FollowClient`` is the
+one FollowJointTrajectory client of the tests; ``Simulator`` and ``PanelProcess`` are the
+programs as child processes (``processes.Child``, shared with bench/).
+"""
+
+import math
 import os
-import signal
 import struct
-import subprocess
-import tempfile
 import time
 
-from ament_index_python.packages import get_package_prefix
+from builtin_interfaces.msg import Duration
+from dh_robot_sim.ros.conversions import matrix_to_pose
 from geometry_msgs.msg import PoseStamped
+from hypothesis import strategies as st
+import numpy as np
+from processes import (Child, end_with_parent, executable, free_port,  # noqa: F401
+                       NOT_INSTALLED)
+import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, String
 from std_srvs.srv import Trigger
-from trajectory_msgs.msg import JointTrajectory
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import MarkerArray
 
-EXECUTABLES = os.path.join(get_package_prefix('dh_robot_sim'), 'lib', 'dh_robot_sim')
+FOLLOW = 'joint_trajectory_controller/follow_joint_trajectory'
 # Deep enough that a DELETEALL followed at once by an update is not squeezed out.
 LATCHED = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -59,6 +68,23 @@ class Probe:
         self.node.create_subscription(MarkerArray, prefix + 'workspace_markers',
                                       self.workspaces.append, LATCHED)
         self._clients = {}
+
+    def forget(self):
+        """Forget every message heard so far: a test of a shared probe hears only its own."""
+        for heard in (self.states, self.poses, self.transforms, self.markers,
+                      self.descriptions, self.workspaces, self.manipulability):
+            heard.clear()
+
+    def reset(self, **parameters):
+        """
+        Set ``parameters`` back on the node, then forget what was heard: for a shared probe.
+
+        What came while no test spun the probe is taken first (a tenth of a second), so
+        that the next test hears only its own.
+        """
+        assert all(result.successful for result in self.set_parameters(**parameters))
+        self.spin_for(0.1)
+        self.forget()
 
     def spin_until(self, condition, timeout=10.0):
         """Spin until ``condition()`` is true; return whether it became true in time."""
@@ -148,27 +174,83 @@ class Probe:
         self.node.destroy_node()
 
 
-def executable(name):
-    """Return the path of an installed console script, as ros2 run finds it."""
-    return os.path.join(EXECUTABLES, name)
+def duration(seconds):
+    """Return a builtin_interfaces/Duration of ``seconds``."""
+    whole = math.floor(seconds)
+    return Duration(sec=int(whole), nanosec=int(round((seconds - whole) * 1e9)))
 
 
-_PR_SET_PDEATHSIG = 1
-
-
-def end_with_parent():
+class FollowClient:
     """
-    In a child before exec: have Linux send it SIGTERM when the test process dies.
+    A FollowJointTrajectory client as moveit_simple_controller_manager is one.
 
-    SIGINT and SIGTERM are given their default actions, as a terminal's program has them;
-    a test run started in the background would otherwise pass on SIGINT ignored.
+    It sends a goal, awaits its acceptance, then its result; on a node of its own
+    (``name``), which ``probe`` spins beside its own: a given probe, or one of its own in
+    ``context``, closed with it. Feedback is kept in ``feedback``.
     """
-    for number in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(number, signal.SIG_DFL)
-    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+
+    def __init__(self, context=None, name='follow_client', probe=None):
+        from control_msgs.action import FollowJointTrajectory  # built by make build
+        from rclpy.action import ActionClient
+        self._own_probe = probe is None
+        self.probe = Probe(context) if probe is None else probe
+        probe = self.probe
+        self.node = Node(name, namespace=probe.node.get_namespace(), context=probe.context)
+        probe.executor.add_node(self.node)
+        self.client = ActionClient(self.node, FollowJointTrajectory, FOLLOW)
+        self.feedback = []
+
+    def wait_for_server(self, timeout=20.0):
+        """Return whether the action server is found within ``timeout`` s."""
+        return self.probe.spin_until(self.client.server_is_ready, timeout)
+
+    def send_all(self, goals, timeout=15.0):
+        """Send ``goals`` at once; return their futures, once every one is answered."""
+        assert self.probe.spin_until(self.client.server_is_ready)
+        futures = [self.client.send_goal_async(
+            goal, feedback_callback=lambda message: self.feedback.append(message.feedback))
+            for goal in goals]
+        assert self.probe.spin_until(lambda: all(f.done() for f in futures), timeout), \
+            'FollowJointTrajectory goal unanswered'
+        return futures
+
+    def send(self, goal, timeout=15.0):
+        """Send ``goal``; return its accepted handle."""
+        handle = self.send_all([goal], timeout)[0].result()
+        assert handle.accepted
+        return handle
+
+    def result(self, handle, timeout=15.0):
+        """Wait for the result of ``handle``; return (status, Result)."""
+        future = handle.get_result_async()
+        assert self.probe.spin_until(future.done, timeout)
+        return future.result().status, future.result().result
+
+    def run(self, goal, timeout=15.0):
+        """Send ``goal`` and wait for its result; return (status, Result)."""
+        return self.result(self.send(goal), timeout)
+
+    def close(self):
+        """Destroy the client and its node, and the probe if it is the client's own."""
+        self.client.destroy()
+        self.probe.executor.remove_node(self.node)
+        self.node.destroy_node()
+        if self._own_probe:
+            self.probe.close()
 
 
-class Simulator:
+def installed_program(name):
+    """
+    Return the path of an installed console script; skip the test where no install is sourced.
+
+    make test-fast runs from the source tree, with no colcon build.
+    """
+    if not os.environ.get('AMENT_PREFIX_PATH'):
+        pytest.skip(NOT_INSTALLED)
+    return executable(name)
+
+
+class Simulator(Child):
     """
     A dh_sim_node subprocess; stopped (and reaped) by the test that started it.
 
@@ -179,38 +261,8 @@ class Simulator:
     program = 'dh_sim_node'
 
     def __init__(self, *ros_args, cwd=None, env=None, options=()):
-        self._out = tempfile.TemporaryFile(mode='w+')
-        self._err = tempfile.TemporaryFile(mode='w+')
-        self.process = subprocess.Popen(
-            [executable(self.program), *options, '--ros-args', *ros_args], cwd=cwd, env=env,
-            stdout=self._out, stderr=self._err, text=True, preexec_fn=end_with_parent)
-
-    def stdout(self):
-        """Return what the process wrote on stdout so far."""
-        self._out.seek(0)
-        return self._out.read()
-
-    def stderr(self):
-        """Return what the node wrote on stderr so far."""
-        self._err.seek(0)
-        return self._err.read()
-
-    def stop(self, sig=signal.SIGINT, timeout=15.0):
-        """Send ``sig``; return (exit code, stderr)."""
-        if self.process.poll() is None:
-            self.process.send_signal(sig)
-        try:
-            self.process.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-            self.process.wait()
-        return self.process.returncode, self.stderr()
-
-    def kill(self):
-        """End the process with SIGKILL if it still runs, and reap it."""
-        if self.process.poll() is None:
-            self.process.kill()
-            self.process.wait()
+        super().__init__([executable(self.program), *options, '--ros-args', *ros_args],
+                         cwd=cwd, env=env)
 
 
 class PanelProcess(Simulator):
@@ -227,14 +279,6 @@ class PanelProcess(Simulator):
     def on_host(cls, host, port):
         """Start a panel serving ``host``:``port``."""
         return cls(port, host=host)
-
-
-def free_port():
-    """Return a TCP port on 127.0.0.1 that nothing listens on now."""
-    import socket
-    with socket.socket() as probe:
-        probe.bind(('127.0.0.1', 0))
-        return probe.getsockname()[1]
 
 
 class Cdr:
@@ -277,3 +321,59 @@ def humble_cube_array(at=(0.4, 0.0, 0.2), edge=0.1, frame_id='world'):
     cdr.put('f', 1.0, 0.0, 0.0, 1.0).put('i', 0).put('I', 0).put('?', False)  # colour ...
     cdr.put('I', 0, 0).string('', '').put('?', False)  # points, colors, text, mesh ...
     return bytes(cdr.data)
+
+
+# What the tests of dh_sim_node in process (test_node_*.py) share.
+PUMA_NAMES = [f'joint{i}' for i in range(1, 7)]
+QN = np.array([0.0, math.pi / 4, -math.pi, 0.0, math.pi / 4, 0.0])  # Corke's qn of the Puma
+any_float = st.floats(allow_nan=True, allow_infinity=True, width=64)
+joint_name = st.one_of(st.sampled_from([f'joint{i}' for i in range(1, 8)]),
+                       st.text(max_size=8))
+
+
+def take_trajectory(node, serialized):
+    """Give ``node`` a serialized joint_trajectory, as its helper thread does, at once."""
+    node._trajectories.follow(node._trajectories.unpack(serialized))
+
+
+def spin_until_logged(probe, capfd, words, timeout=10.0):
+    """Spin until the node has logged ``words`` on stderr; return all it logged meanwhile."""
+    logged = []
+
+    def seen():
+        logged.append(capfd.readouterr().err)
+        return words in ''.join(logged)
+    assert probe.spin_until(seen, timeout), f'the node never logged {words!r}'
+    return ''.join(logged)
+
+
+def next_states(probe, count, timeout=10.0):
+    """Spin until ``count`` more joint_states arrive (at rest: the periodic republish)."""
+    start = len(probe.states)
+    assert probe.spin_until(lambda: len(probe.states) >= start + count, timeout)
+    return probe.states[start:]
+
+
+def pose_message(transform, frame_id='world'):
+    """Return a PoseStamped of a 4x4 pose."""
+    message = PoseStamped(pose=matrix_to_pose(transform))
+    message.header.frame_id = frame_id
+    return message
+
+
+def trajectory_message(names, points):
+    """Return a JointTrajectory of (seconds, positions, velocities) points."""
+    message = JointTrajectory(joint_names=list(names))
+    for seconds, positions, velocities in points:
+        message.points.append(JointTrajectoryPoint(
+            positions=list(positions), velocities=list(velocities),
+            time_from_start=Duration(sec=int(seconds), nanosec=int(round(seconds % 1 * 1e9)))))
+    return message
+
+
+def assert_sane(node):
+    """Assert the state is finite, inside the limits, and gives finite poses."""
+    assert node.q.shape == (6,) and np.all(np.isfinite(node.q))
+    assert np.all(node.q >= node.robot.lower) and np.all(node.q <= node.robot.upper)
+    assert np.all(np.isfinite(node.robot.fk(node.q)))
+    assert math.isfinite(node.robot.manipulability(node.q))

@@ -21,11 +21,9 @@ from dh_robot_sim.ros.conversions import fill_pose
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
-from rclpy.action import ActionClient
-from rclpy.node import Node
-from ros_harness import Cdr, end_with_parent, humble_cube_array, LATCHED, Probe, Simulator
+from ros_harness import (Cdr, duration, end_with_parent, FollowClient, humble_cube_array,
+                         LATCHED)
 from std_msgs.msg import Float64
-from test_trajectory_action import duration
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -36,6 +34,7 @@ PUMA = load_preset('puma560')
 SPHERE_AT = (0.4, 0.0, 0.2)
 SPHERE_DIAMETER = 0.1
 RAISED = np.array([0.0, 0.42, 0.0, 0.0, 0.0, 0.0])
+PUMA_ROS_ARGS = ('-p', 'publish_rate:=50.0')  # for conftest's puma: fresh distances often
 
 
 def sphere_marker(ns='cell', marker_id=4, at=SPHERE_AT, diameter=SPHERE_DIAMETER,
@@ -60,14 +59,11 @@ def smallest(q, **options):
     return float(checker(**options).clearance(PUMA.frames(q)).distance)
 
 
-class Cell:
-    """A probe with the obstacles topic, collision_distance and the action client."""
+class Cell(FollowClient):
+    """A probe with the obstacles topic and collision_distance, and the action client."""
 
     def __init__(self, context):
-        self.action_node = Node('cell_client', context=context)
-        self.client = ActionClient(self.action_node, FollowJointTrajectory,
-                                   'joint_trajectory_controller/follow_joint_trajectory')
-        self.probe = Probe(context, extra_nodes=[self.action_node])
+        super().__init__(context, 'cell_client')
         self.distances = []
         self.probe.node.create_subscription(Float64, 'collision_distance',
                                             lambda m: self.distances.append(m.data), 10)
@@ -101,32 +97,19 @@ class Cell:
         assert probe.spin_until(lambda: self.distances, 10.0)
         return np.array(probe.states[-1].position)
 
-    def close(self):
-        self.probe.close()
-        self.client.destroy()
-        self.action_node.destroy_node()
 
-
-@pytest.fixture(scope='module')
-def puma():
-    simulator = Simulator('-p', 'preset:=puma560', '-p', 'publish_rate:=50.0')
-    yield simulator
-    code, err = simulator.stop()
-    assert code == 0 and 'Traceback' not in err, err[-3000:]
+FOLLOWER = Cell  # conftest's follower, the module's one client
 
 
 @pytest.fixture
-def cell(puma, context):
-    """Yield a Cell: no obstacles, no floor, warn mode, the robot at home."""
-    cell = Cell(context)
-    cell.probe.wait_for_subscriber(timeout=20.0)
-    assert all(r.successful for r in cell.probe.set_parameters(
-        collision_check='warn', collision_floor=False, max_joint_velocity=0.0))
+def cell(follower):
+    """Yield the Cell: no obstacles, no floor, warn mode, the robot at home."""
+    cell = follower
     cell.publish(Marker(action=Marker.DELETEALL))
+    cell.probe.reset(collision_check='warn', collision_floor=False, max_joint_velocity=0.0)
     cell.probe.send([], PUMA.home)
     cell.settle(PUMA.home)
-    yield cell
-    cell.close()
+    return cell
 
 
 def test_collision_distance_is_the_smallest_signed_distance_at_the_nodes_q(cell):
@@ -192,17 +175,13 @@ def test_a_robot_in_collision_may_leave_but_not_go_deeper(cell):
 def test_a_goal_through_an_obstacle_is_aborted_as_path_tolerance_violated(cell):
     assert cell.probe.set_parameters(collision_check='stop')[0].successful
     cell.add_sphere()
-    assert cell.client.wait_for_server(timeout_sec=20.0)
+    assert cell.wait_for_server(timeout=20.0)
     goal = FollowJointTrajectory.Goal()
     goal.trajectory.joint_names = list(PUMA.joint_names)
     goal.trajectory.points = [JointTrajectoryPoint(positions=RAISED.tolist(),
                                                    time_from_start=duration(1.0))]
-    future = cell.client.send_goal_async(goal)
-    assert cell.probe.spin_until(future.done, 15.0) and future.result().accepted
-    result = future.result().get_result_async()
-    assert cell.probe.spin_until(result.done, 15.0)
-    assert result.result().status == GoalStatus.STATUS_ABORTED
-    answer = result.result().result
+    status, answer = cell.run(goal)  # accepted, and answered within 15 s
+    assert status == GoalStatus.STATUS_ABORTED
     assert answer.error_code == FollowJointTrajectory.Result.PATH_TOLERANCE_VIOLATED
     assert 'collision: link3 and obstacle cell/4' in answer.error_string
     q = cell.settle()

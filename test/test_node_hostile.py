@@ -25,8 +25,7 @@ import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 import rclpy
-from rclpy.action import ActionClient
-from ros_harness import Cdr, humble_cube_array, Probe, Simulator
+from ros_harness import Cdr, FOLLOW, FollowClient, humble_cube_array, Probe, Simulator
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
@@ -35,7 +34,6 @@ pytestmark = pytest.mark.ros
 
 ANSWER_TIMEOUT = 5.0  # s: a liveness bound; bench/stall.py measures the real figure
 SERVICES = ('home', 'random', 'set', 'workspace', 'save')
-FOLLOW = 'joint_trajectory_controller/follow_joint_trajectory'
 
 numbers = st.one_of(st.floats(), st.floats(-10.0, 10.0), st.integers(-10, 10).map(float))
 names = st.one_of(st.sampled_from(['joint1', 'joint2', 'joint6', 'j', '']),
@@ -173,7 +171,7 @@ class Peer(Probe):
 
     def __init__(self, context):
         super().__init__(context)
-        self.follow = ActionClient(self.node, FollowJointTrajectory, FOLLOW)
+        self.follow = FollowClient(name='hostile_follow', probe=self)
         self.cancels = self.node.create_client(CancelGoal, f'{FOLLOW}/_action/cancel_goal')
         self.obstacles = self.node.create_publisher(MarkerArray, 'obstacles', OBSTACLES)
         self.raw = {topic: self.obstacles if topic == 'obstacles' else
@@ -206,10 +204,7 @@ class Peer(Probe):
             goals = [hostile_goal(*detail)] if kind == 'goal' else [
                 hostile_goal(['joint1'], [((1, 0), [0.1 * k], [], [])], [], [], (0, 0),
                              (0, 0)) for k in range(detail)]
-            assert self.spin_until(self.follow.server_is_ready)
-            futures = [self.follow.send_goal_async(g) for g in goals]
-            assert self.spin_until(lambda: all(f.done() for f in futures), ANSWER_TIMEOUT), \
-                'FollowJointTrajectory goal unanswered'
+            self.follow.send_all(goals, ANSWER_TIMEOUT)
         elif kind == 'cancel':
             request = CancelGoal.Request()
             request.goal_info.goal_id.uuid = list(detail)
@@ -278,6 +273,11 @@ class Peer(Probe):
             assert all(map(math.isfinite, (p.x, p.y, p.z))), pose
         self.poses.clear()
         self.checked = len(self.states)
+
+    def close(self):
+        """Destroy the FollowJointTrajectory client, then the probe."""
+        self.follow.close()
+        super().close()
 
     def good_command_is_answered(self):
         """

@@ -117,7 +117,7 @@ def test_no_page_message_or_spoofed_topic_ends_the_panel(attacked, actions, join
     hostile, probe, panel = attacked
     for kind, detail, value in actions:
         hostile.act(kind, detail, value)
-    hostile.read(0.3)
+    hostile.read(0.1)  # what the panel answers; it is checked alive again after the probe's
     assert panel.process.poll() is None, panel.stderr()[-3000:]
     # The page's Set may have taken any table into the node's parameters, as any peer may
     # (only ~/set checks it): the probe sets the Puma 560's again, and the node publishes it
@@ -125,7 +125,8 @@ def test_no_page_message_or_spoofed_topic_ends_the_panel(attacked, actions, join
     # value, in degrees.
     assert all(result.successful for result in probe.set_parameters(**PUMA_TABLE))
     assert probe.call('set').success
-    hostile.read(0.5)
+    # No wait for the page to rebuild: shows_the_node reads until joint1's slider, the
+    # newest of that label, shows the node's value.
     probe.send(['joint1'], [joint1])
     assert probe.spin_until(lambda: probe.states and probe.states[-1].position[0] == joint1)
 

@@ -7,9 +7,12 @@ from dh_robot_sim.snapshot import render
 from matplotlib import image
 import numpy as np
 import pytest
-from ros_harness import executable, Probe
+from ros_harness import installed_program, Probe
 
-SNAPSHOT = executable('dh_sim_snapshot')
+
+def snapshot():
+    """Return the path of the installed program; without an install the test is skipped."""
+    return installed_program('dh_sim_snapshot')
 
 
 def pixels(path):
@@ -80,18 +83,18 @@ def test_workspace_is_drawn_under_the_robot(tmp_path):
 
 def test_console_script_and_bad_input(tmp_path):
     output = tmp_path / 'puma.png'
-    result = subprocess.run([SNAPSHOT, '--preset', 'puma560', '--deg', '-60', '30', '-10',
+    result = subprocess.run([snapshot(), '--preset', 'puma560', '--deg', '-60', '30', '-10',
                              '-20', '90', '-180', '--output', str(output)],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert pixels(output).shape[:2] == (640, 960)
-    result = subprocess.run([SNAPSHOT, '--preset', 'puma560', '--deg', '1'],
+    result = subprocess.run([snapshot(), '--preset', 'puma560', '--deg', '1'],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
 
 
 def test_out_of_limit_values_are_clamped_as_by_the_node(tmp_path):
-    result = subprocess.run([SNAPSHOT, '--preset', 'scara', '--deg', '0', '0', '0.5', '0',
+    result = subprocess.run([snapshot(), '--preset', 'scara', '--deg', '0', '0', '0.5', '0',
                              '--output', str(tmp_path / 'scara.png')],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
@@ -99,7 +102,7 @@ def test_out_of_limit_values_are_clamped_as_by_the_node(tmp_path):
 
 
 def run_snapshot(*arguments):
-    return subprocess.run([SNAPSHOT, *arguments], capture_output=True, text=True, timeout=120)
+    return subprocess.run([snapshot(), *arguments], capture_output=True, text=True, timeout=120)
 
 
 @pytest.mark.ros

@@ -4,29 +4,19 @@ import math
 import random
 
 from action_msgs.msg import GoalStatus
-from builtin_interfaces.msg import Duration
 from control_msgs.action import FollowJointTrajectory
 from control_msgs.msg import JointTolerance, JointTrajectoryControllerState
 from dh_robot_sim import load_preset
 import numpy as np
 import pytest
-from rclpy.action import ActionClient
-from rclpy.node import Node
-from ros_harness import Cdr, Probe, Simulator
+from ros_harness import Cdr, duration, FollowClient
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 pytestmark = pytest.mark.ros
 
-ACTION = 'joint_trajectory_controller/follow_joint_trajectory'
 PUMA = load_preset('puma560')
 Result = FollowJointTrajectory.Result
-
-
-def duration(seconds):
-    """Return a builtin_interfaces/Duration of ``seconds``."""
-    whole = math.floor(seconds)
-    return Duration(sec=int(whole), nanosec=int(round((seconds - whole) * 1e9)))
 
 
 def goal_of(names, points, **fields):
@@ -39,72 +29,37 @@ def goal_of(names, points, **fields):
     return goal
 
 
-class MoveItLike:
-    """A client as moveit_simple_controller_manager is: send, await acceptance, await result."""
+class MoveItLike(FollowClient):
+    """A client as moveit_simple_controller_manager is, and a reader of controller_state."""
 
     def __init__(self, context):
-        self.node = Node('moveit_like', context=context)
-        self.client = ActionClient(self.node, FollowJointTrajectory, ACTION)
-        self.probe = Probe(context, extra_nodes=[self.node])
-        self.feedback = []
+        super().__init__(context, 'moveit_like')
         self.states = []
         self.node.create_subscription(JointTrajectoryControllerState,
                                       'joint_trajectory_controller/controller_state',
                                       self.states.append, 10)
-
-    def send(self, goal):
-        """Send ``goal``; return its accepted handle."""
-        future = self.client.send_goal_async(
-            goal, feedback_callback=lambda message: self.feedback.append(message.feedback))
-        assert self.probe.spin_until(future.done, 15.0)
-        handle = future.result()
-        assert handle.accepted
-        return handle
-
-    def result(self, handle, timeout=15.0):
-        """Wait for the result of ``handle``; return (status, Result)."""
-        future = handle.get_result_async()
-        assert self.probe.spin_until(future.done, timeout)
-        return future.result().status, future.result().result
-
-    def run(self, goal, timeout=15.0):
-        """Send ``goal`` and wait for its result; return (status, Result)."""
-        return self.result(self.send(goal), timeout)
 
     def reaches(self, q):
         """Return whether joint_states reach ``q`` (to 1e-9): a result and a state come apart."""
         return self.probe.spin_until(lambda: self.probe.states and np.allclose(
             self.probe.states[-1].position, q, rtol=0.0, atol=1e-9))
 
-    def close(self):
-        self.probe.close()
-        self.client.destroy()
-        self.node.destroy_node()
 
-
-@pytest.fixture(scope='module')
-def puma():
-    """Yield a dh_sim_node process of the Puma 560, for the module's tests."""
-    simulator = Simulator('-p', 'preset:=puma560')
-    yield simulator
-    code, err = simulator.stop()
-    assert code == 0 and 'Traceback' not in err, err[-3000:]
+FOLLOWER = MoveItLike  # conftest's follower, the module's one client
 
 
 @pytest.fixture
-def moveit(puma, context):
-    """Yield a MoveItLike client, with the node at home and its defaults put back."""
-    client = MoveItLike(context)
-    assert client.client.wait_for_server(timeout_sec=20.0)
-    client.probe.wait_for_subscriber(timeout=20.0)
-    assert all(r.successful for r in client.probe.set_parameters(
-        max_joint_velocity=0.0, allow_partial_joints_goal=False, goal_tolerance=0.01,
-        path_tolerance=0.0, goal_time_tolerance=0.0))
+def moveit(follower):
+    """Yield the MoveItLike client, with the node at home and its defaults put back."""
+    client = follower
+    client.probe.reset(max_joint_velocity=0.0, allow_partial_joints_goal=False,
+                       goal_tolerance=0.01, path_tolerance=0.0, goal_time_tolerance=0.0)
+    client.feedback.clear()
+    client.states.clear()
     client.probe.send([], PUMA.home)
     assert client.probe.spin_until(lambda: client.probe.states and np.array_equal(
         client.probe.states[-1].position, PUMA.home))
-    yield client
-    client.close()
+    return client
 
 
 def shuffled(q, seed):
