@@ -470,15 +470,6 @@ class Robot:
         return IkSolver(self, shared_start_table(self)).solve(target, q0, position_only,
                                                               **options)
 
-    def prepare_ik(self):
-        """Sample the start table that ik() shares now, if not yet (IkSolver.prepare's)."""
-        shared_start_table(self)
-
-    @property
-    def _ik_starts(self):
-        """Return the start table ik() shares, or None until sampled (for callers that look)."""
-        return shared_start_table(self, sample=False)
-
     def _as_configurations(self, configurations):
         """Return ``configurations`` as an N x dof float array, or raise ValueError."""
         qs = np.asarray(configurations, dtype=float)

@@ -15,6 +15,7 @@ import numpy as np
 
 from .collision_guard import CollisionGuard, describe_contact
 from .commands import CommandRefused, interpret_command
+from .ik import IkSolver
 from .motion import Motion, Trajectory
 from .tolerances import (goal_joints_problem, goal_verdict, path_violation, refusal_verdict,
                          Tolerances, Verdict)
@@ -163,6 +164,7 @@ class Simulator:
         outcome = Outcome(moved=True)
         self._take_over('~/set', outcome)
         self.robot, self.bodies = robot, bodies
+        self.ik_solver = IkSolver(robot)
         self.q = robot.home.copy()
         self.motion.stop()
         self._checked = None
@@ -224,8 +226,8 @@ class Simulator:
         ``time_budget`` s of CPU, and collision-free ones are preferred; none: refused
         (Unreachable), and the robot stays.
         """
-        result = self.robot.ik(pose, q0=self.heading(), time_budget=time_budget,
-                               accept=self.guard.acceptor())
+        result = self.ik_solver.solve(pose, q0=self.heading(), time_budget=time_budget,
+                                      accept=self.guard.acceptor())
         if not result.success:
             return Outcome(refusal=Unreachable(f'residual {result.position_error:.3g} m, '
                                                f'{result.orientation_error:.3g} rad'))

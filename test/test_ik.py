@@ -436,8 +436,6 @@ def test_robot_ik_shares_one_table_beside_the_robot_and_drops_it_with_the_robot(
     table = shared_start_table(robot, sample=False)
     assert table is not None and shared_start_table(robot) is table
     np.testing.assert_array_equal(result.q, IkSolver(robot).solve(target).q)
-    robot.prepare_ik()  # the old call: the same shared table
-    assert shared_start_table(robot, sample=False) is table
     alive = weakref.ref(robot)
     twin = load_preset('scara')  # equal, yet a robot of its own: a table of its own
     assert twin == robot and shared_start_table(twin, sample=False) is None

@@ -221,8 +221,10 @@ def test_the_ik_start_table_is_sampled_after_set_not_by_the_first_target_pose(si
     node.set_parameters([Parameter('preset', value='stanford')])
     assert probe.call('set').success
     # sampled in a turn of its own after ~/set, with no target_pose asked for
-    assert probe.spin_until(lambda: node.robot._ik_starts is not None)
-    starts = node.robot._ik_starts
+    solver = node.simulator.ik_solver
+    assert solver.robot is node.robot
+    assert probe.spin_until(lambda: solver.starts is not None)
+    starts = solver.starts
     goal = node.robot.random(np.random.default_rng(5))
     target = PoseStamped()
     target.header.frame_id = 'world'
@@ -230,7 +232,7 @@ def test_the_ik_start_table_is_sampled_after_set_not_by_the_first_target_pose(si
     probe.targets.publish(target)
     assert probe.spin_until(lambda: np.allclose(node.robot.fk(node.q), node.robot.fk(goal),
                                                 atol=1e-6))
-    assert node.robot._ik_starts is starts  # the same table, reused
+    assert solver.starts is starts  # the same table, reused
 
 
 @settings(max_examples=200, deadline=None)

@@ -157,7 +157,7 @@ class DhSimNode(Node):
         # Each of the URDF, the markers and /tf_static of 100 joints is up to 13 ms of
         # Python: they go out from turns of their own, after this state.
         self._later.run('description', self._publish_description)
-        self._later.run('ik starts', lambda: self.robot.prepare_ik())
+        self._later.run('ik starts', lambda: self.simulator.ik_solver.prepare())
         if self._tf is not None:
             self._tf.install(robot, self._frame_id)
             self._later.run('tf static', self._tf.publish_static)
