@@ -73,8 +73,10 @@ BROWSER_TESTS := test/test_panel.py test/test_panel_hostile.py test/test_panel_n
 	test/test_readme.py test/test_snapshot.py test/test_run.py
 # $(call at_once,"ARGS" "ARGS" ...): one pytest per quoted ARGS, all at once; then each
 # report in turn; fails if any failed.
-at_once = logs=$$(mktemp -d) && pids=() && for args in $(1); do \
-	{ eval "$(PYTEST) $$args" > $$logs/$${\#pids[@]} 2>&1 & pids+=($$!); }; done && \
+at_once = logs=$$(mktemp -d) && pids=() && jobs=0 && for args in $(1); do jobs=$$((jobs + 1)); \
+	done && for args in $(1); do \
+	{ DH_ROBOT_SIM_TEST_RUN=$$$$/$$jobs DH_ROBOT_SIM_TEST_JOB=$${\#pids[@]} \
+	eval "$(PYTEST) $$args" > $$logs/$${\#pids[@]} 2>&1 & pids+=($$!); }; done && \
 	failed=0 && for k in $${!pids[@]}; do wait $${pids[$$k]} || failed=1; \
 	cat $$logs/$$k; done && rm -rf $$logs && exit $$failed
 test: build

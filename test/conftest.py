@@ -15,20 +15,31 @@ from processes import NOT_INSTALLED
 import pytest
 
 
-def private_domain(exported, pid):
+def private_domain(exported, pid, job=0, jobs=1):
     """
     Return this run's ROS_DOMAIN_ID: 1..100 by pid, never the one exported in the shell.
 
     Always set, so that a test run never meets a user's live robot; domains above 101
-    clash with Linux's ephemeral ports.
+    clash with Linux's ephemeral ports. ``jobs`` pytest processes started together (make
+    test) pass one ``pid``, the Makefile shell's, and each its own ``job``: consecutive
+    domains, none of them the exported one.
     """
-    domain = 1 + pid % 100
-    if exported == str(domain):
-        domain = 1 + domain % 100
-    return str(domain)
+    start = pid % 100
+    if exported in [str(1 + (start + k) % 100) for k in range(jobs)]:
+        start += jobs
+    return str(1 + (start + job) % 100)
 
 
-os.environ['ROS_DOMAIN_ID'] = private_domain(os.environ.get('ROS_DOMAIN_ID'), os.getpid())
+def run_domain():
+    """Return private_domain() for this process: of its job, when make test started it."""
+    job = os.environ.get('DH_ROBOT_SIM_TEST_JOB')
+    if job is None:
+        return private_domain(os.environ.get('ROS_DOMAIN_ID'), os.getpid())
+    run, jobs = (int(part) for part in os.environ['DH_ROBOT_SIM_TEST_RUN'].split('/'))
+    return private_domain(os.environ.get('ROS_DOMAIN_ID'), run, int(job), jobs)
+
+
+os.environ['ROS_DOMAIN_ID'] = run_domain()
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')
 

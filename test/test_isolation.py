@@ -6,18 +6,23 @@ import subprocess
 import sys
 import time
 
-from conftest import private_domain
+from conftest import private_domain, run_domain
 import pytest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def test_the_run_has_a_private_domain_never_the_exported_one():
-    assert os.environ['ROS_DOMAIN_ID'] == private_domain(None, os.getpid())
+    assert os.environ['ROS_DOMAIN_ID'] == run_domain()
     for pid in range(300):
         for exported in (None, '0', '42', str(1 + pid % 100)):
             domain = private_domain(exported, pid)
             assert domain != exported and 1 <= int(domain) <= 100
+    for run in range(300):  # three jobs of make test: three domains, none exported
+        for exported in (None, '0', str(1 + run % 100), str(3 + run % 100)):
+            domains = {private_domain(exported, run, job, 3) for job in range(3)}
+            assert len(domains) == 3 and exported not in domains
+            assert all(1 <= int(domain) <= 100 for domain in domains)
 
 
 def alive(pid):
