@@ -70,7 +70,7 @@ TYPE_HASHES = {
                'controller_manager_msgs/msg/HardwareComponentState':
                    'RIHS01_42dd5e6ce049005558e2e8d12cbb0003087fb3b7914b69148a915d7267ec7618',
                'controller_manager_msgs/srv/ListHardwareComponents':
-                   'RIHS01_da29c2bbff9ec4f28d2815b9906ff51e419cebb6e79e216d4350110459b5164f',},
+                   'RIHS01_da29c2bbff9ec4f28d2815b9906ff51e419cebb6e79e216d4350110459b5164f'},
 }
 
 
