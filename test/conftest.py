@@ -30,16 +30,16 @@ def private_domain(exported, pid, job=0, jobs=1):
     return str(1 + (start + job) % 100)
 
 
-def run_domain():
+def run_domain(exported):
     """Return private_domain() for this process: of its job, when make test started it."""
     job = os.environ.get('DH_ROBOT_SIM_TEST_JOB')
     if job is None:
-        return private_domain(os.environ.get('ROS_DOMAIN_ID'), os.getpid())
+        return private_domain(exported, os.getpid())
     run, jobs = (int(part) for part in os.environ['DH_ROBOT_SIM_TEST_RUN'].split('/'))
-    return private_domain(os.environ.get('ROS_DOMAIN_ID'), run, int(job), jobs)
+    return private_domain(exported, run, int(job), jobs)
 
 
-os.environ['ROS_DOMAIN_ID'] = run_domain()
+os.environ['ROS_DOMAIN_ID'] = run_domain(os.environ.get('ROS_DOMAIN_ID'))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')
 

@@ -13,7 +13,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def test_the_run_has_a_private_domain_never_the_exported_one():
-    assert os.environ['ROS_DOMAIN_ID'] == run_domain()
+    assert os.environ['ROS_DOMAIN_ID'] == run_domain(None)
     for pid in range(300):
         for exported in (None, '0', '42', str(1 + pid % 100)):
             domain = private_domain(exported, pid)
