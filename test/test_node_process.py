@@ -1,6 +1,7 @@
 """dh_sim_node as users run it: the colcon-installed executable, over DDS, and signals."""
 
 import os
+import re
 import signal
 import subprocess
 import time
@@ -223,9 +224,20 @@ def test_sim_time_from_start_up_refuses_a_negative_or_backward_clock(simulators,
     assert '/clock refused: -5 s 0 ns is not a time' in err and err.count('/clock refused') < 20
 
 
-# From the exec to Python's own handler (about 0.1 s) a signal still ends the process the
-# kernel's way; from then on the launcher, and then rclpy, make it an ending with code 0.
+# From the exec to Python's own handler a signal still ends the process the kernel's way;
+# from the launcher's first line on, the launcher, and then rclpy, make it an ending with
+# code 0. In between, while Python compiles the launcher (a few ms; more on a loaded
+# machine), a Ctrl-C is Python's own KeyboardInterrupt at line 0, before any of the
+# program's code has run.
 SIGNAL_DELAYS = (0.05, 0.15, 0.25, 0.35, 0.5, 0.7, 1.0, 1.5, 2.5)  # s after the start
+BEFORE_THE_FIRST_LINE = re.compile(r'Traceback \(most recent call last\):\n  File "[^"]*'
+                                   r'/dh_sim_node", line 0, in <module>\nKeyboardInterrupt\n')
+
+
+def ended_before_the_program_began(sig, code, err):
+    """Return whether a signal ended the node before its launcher's first line ran."""
+    return code == -sig and (err == '' or (
+        sig == signal.SIGINT and BEFORE_THE_FIRST_LINE.fullmatch(err) is not None))
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
@@ -235,7 +247,9 @@ def test_a_signal_at_any_moment_of_start_up_or_run_ends_the_node_cleanly(simulat
         simulator = simulators('-p', 'preset:=puma560')
         time.sleep(delay)
         code, err = simulator.stop(sig, timeout=5.0)
-        assert code == 0 or (code == -sig and err == ''), (delay, code, err[-3000:])
+        if ended_before_the_program_began(sig, code, err):
+            continue
+        assert code == 0, (delay, code, err[-3000:])
         assert 'Traceback' not in err and 'terminate' not in err, (delay, err[-3000:])
 
 

@@ -118,7 +118,10 @@ def test_any_command_cancels_a_running_trajectory(sim, interrupt):
         node._on_target_pose(pose_message(node.robot.fk(np.full(6, 0.1))))
     assert node.simulator.motion.trajectory is None
     position = node.q[0]
-    assert all(s.position[0] == position for s in next_states(probe, 3))  # joint1 stays
+    # a state published before the interruption may still be on its way: from the first
+    # one at the new position on, joint1 stays
+    assert probe.spin_until(lambda: probe.states and probe.states[-1].position[0] == position)
+    assert all(s.position[0] == position for s in next_states(probe, 3))
 
 
 def test_trajectory_timing_follows_the_header_stamp(sim):

@@ -202,10 +202,13 @@ def test_serving_blocks_start_say_they_are_up_and_end_on_ctrl_c(terminal):
             assert 'Traceback' not in log.read_text(), log.read_text()
 
 
-def test_a_program_without_its_environment_says_what_to_do_in_one_line(terminal):
-    # python -S: no site-packages, so neither numpy nor ROS 2: what a wrong Python gives
+def test_a_program_without_its_environment_says_what_to_do_in_one_line(terminal, tmp_path):
+    # an empty venv's Python: neither numpy nor ROS 2, what a wrong Python gives
+    bare = tmp_path / 'bare'
+    subprocess.run([sys.executable, '-m', 'venv', '--without-pip', str(bare)], check=True,
+                   timeout=RUN_TIMEOUT)
     fk = os.path.join('install', 'dh_robot_sim', 'lib', 'dh_robot_sim', 'dh_sim_fk')
-    result = run_line(f'{sys.executable} -S {fk} --list', terminal)
+    result = run_line(f'{bare}/bin/python {fk} --list', terminal)
     assert result.returncode == 1 and 'Traceback' not in result.stderr, result.stderr
     assert len(result.stderr.strip().splitlines()) == 1, result.stderr
     assert 'dh_sim_fk: cannot start' in result.stderr and 'make build' in result.stderr
@@ -216,7 +219,8 @@ def test_each_program_runs_with_the_python_of_the_distro_built_last():
     for program in UP:
         with open(os.path.join(get_package_prefix('dh_robot_sim'), 'lib', 'dh_robot_sim',
                                program)) as stream:
-            assert stream.readline().strip() == f'#!{sys.executable}', program
+            # -S: the program takes in the site folder itself, once its signal handlers are set
+            assert stream.readline().strip() == f'#!{sys.executable} -S', program
 
 
 def test_the_moveit_controllers_file_names_the_nodes_action_and_the_pumas_joints():
