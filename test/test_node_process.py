@@ -225,19 +225,21 @@ def test_sim_time_from_start_up_refuses_a_negative_or_backward_clock(simulators,
 
 
 # From the exec to Python's own handler a signal still ends the process the kernel's way;
-# from the launcher's first line on, the launcher, and then rclpy, make it an ending with
-# code 0. In between, while Python compiles the launcher (a few ms; more on a loaded
-# machine), a Ctrl-C is Python's own KeyboardInterrupt at line 0, before any of the
-# program's code has run.
+# once the launcher's main() has set its handlers, the launcher, and then rclpy, make it an
+# ending with code 0. In between (a few ms: Python compiling the launcher and importing
+# the few modules it needs first; more on a loaded machine) a Ctrl-C is Python's own
+# KeyboardInterrupt, before any of the program's code has run.
 SIGNAL_DELAYS = (0.05, 0.15, 0.25, 0.35, 0.5, 0.7, 1.0, 1.5, 2.5)  # s after the start
-BEFORE_THE_FIRST_LINE = re.compile(r'Traceback \(most recent call last\):\n  File "[^"]*'
-                                   r'/dh_sim_node", line 0, in <module>\nKeyboardInterrupt\n')
+PROGRAMS_OWN = re.compile(r', in main\b|site-packages/dh_robot_sim/')
 
 
 def ended_before_the_program_began(sig, code, err):
-    """Return whether a signal ended the node before its launcher's first line ran."""
-    return code == -sig and (err == '' or (
-        sig == signal.SIGINT and BEFORE_THE_FIRST_LINE.fullmatch(err) is not None))
+    """Return whether a signal ended the node before its launcher's main() ran."""
+    if code != -sig:
+        return False
+    return err == '' or (sig == signal.SIGINT and err.startswith('Traceback (most recent ')
+                         and err.endswith('\nKeyboardInterrupt\n')
+                         and PROGRAMS_OWN.search(err) is None)
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
