@@ -268,7 +268,11 @@ def test_without_control_msgs_and_tf2_msgs_the_node_says_so_in_one_line_and_runs
         probe.wait_for_subscriber(timeout=20.0)
         q = np.radians([10, -20, 30, 0, 45, 0])
         np.testing.assert_allclose(probe.command_and_wait([], q).position, q)
-        published = {name for node in ('dh_sim_node', '_dh_sim_node_trajectories')
+        nodes = ('dh_sim_node', '_dh_sim_node_trajectories')
+        # a graph query names only nodes discovered: both, first
+        assert probe.spin_until(lambda: {(node, '/bare') for node in nodes} <= set(
+            probe.node.get_node_names_and_namespaces()), 20.0)
+        published = {name for node in nodes
                      for name, _ in probe.node.get_publisher_names_and_types_by_node(
                          node, '/bare')}
         assert '/bare/joint_states' in published

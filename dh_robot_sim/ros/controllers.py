@@ -68,7 +68,8 @@ class Controllers:
 
         def active(name):
             return name in controllers and controllers[name].state == ACTIVE
-        trajectory_active = active(self._controller_name)
+        # without a trajectory controller (no control_msgs) its topic is the node's own
+        trajectory_active = active(self._controller_name) or not self._controller_name
         if self._trajectories.controller_active and not trajectory_active:
             simulator = self._node.simulator
             ended = simulator.end_goal('the trajectory controller was deactivated; the robot '

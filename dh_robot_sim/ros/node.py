@@ -81,8 +81,11 @@ class DhSimNode(Node):
         self._tf = TfPublisher(self, self.value('frame_prefix')) \
             if self.value('publish_tf') and tf_available() else None
         self._trajectories = self._trajectory_server()
-        self._controllers = Controllers(self, self._trajectories, self._state,
-                                        self.value('controller_name'), self.value('sim_rate'))
+        # no trajectory controller without its action (control_msgs not installed)
+        self._controllers = Controllers(
+            self, self._trajectories, self._state,
+            self.value('controller_name') if actions_available() else '',
+            self.value('sim_rate'))
         self._description_pub = self.create_publisher(String, 'robot_description', LATCHED,
                                                       **quiet_publisher())
         self._markers = MarkerPublisher(self, self._frame_id, self.value('marker_rate'),
