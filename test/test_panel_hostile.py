@@ -92,8 +92,11 @@ def attacked(tmp_path_factory):
         probe.wait_for_subscriber(timeout=30.0)
         assert probe.spin_until(lambda: 'open http' in panel.stdout(), 30.0), panel.stderr()
         hostile = Hostile(panel.url, probe)
-        hostile.read(3.0)
-        assert hostile.controls and hostile.buttons
+        for _ in range(60):  # the joints' sliders come once the panel has heard the robot
+            hostile.read(0.5)
+            if 'joint1' in hostile.sliders:
+                break
+        assert hostile.controls and hostile.buttons and 'joint1' in hostile.sliders
         # The panel hears this client as it hears a browser: a slider moved moves the joint.
         hostile.set_value(hostile.sliders['joint1'], 10.0)
         assert probe.spin_until(lambda: probe.states and abs(
