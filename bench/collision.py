@@ -6,10 +6,14 @@ The collision checks: one configuration against coal, batches, and the command p
 1. One configuration of the Puma 560 (its self pairs, the floor and 10 obstacles: 4 boxes,
    3 spheres, 3 cylinders): dh_robot_sim's checker against coal (the oracle of
    test_collision.py) on the same capsules and solids, coal's capsules posed anew for each
-   configuration as a caller must, same run. Goal: faster than coal. The same without the
-   cylinders (whose distance is searched, not closed-form).
-2. Batches: configurations checked per second in one call (the workspace's self-collision
-   filter of the UR5, and the Puma's full check).
+   configuration as a caller must. The two take turns, one configuration at a time, on the
+   same configurations, each call timed alone (the fastest of REPEATS in a row), so that a
+   busy machine slows both alike. Goal: 1.5x as fast as coal. Then how far apart their
+   figures are where a pair overlaps (coal's tolerances are its defaults: its EPA stops up
+   to about 1e-6 m short). The same without the cylinders (whose few angles of a rim are
+   searched, not closed-form).
+2. Batches: configurations checked per second in one call, the fastest of REPEATS (the
+   workspace's self-collision filter of the UR5, and the Puma's full check).
 3. The command path: command -> pose latency of three dh_sim_node processes of the Puma,
    collision_check off, warn and stop, the last two with the same 10 obstacles 5 m away
    (nothing is stopped; each move is found clear of them by more than it travels, as most
@@ -17,6 +21,7 @@ The collision checks: one configuration against coal, batches, and the command p
    teleoperator or a planner sends. Goal: median <= 1.2x off.
 """
 
+import math
 import sys
 import time
 
@@ -35,6 +40,9 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 PUMA = load_preset('puma560')
 STREAM_STEP = 0.01  # rad per joint per command of the stream
+# calls of one configuration in a row, the fastest counted: a busy machine's interruptions
+# fall out of the figures, and what each call costs stays in them
+REPEATS = 3
 GAP = 0.01  # s between commands: 100 Hz
 
 
@@ -73,8 +81,13 @@ class CoalScene:
             self.solids[f'obstacle {o.label}'] = (
                 geometry, coal.Transform3s(o.pose[:3, :3], o.pose[:3, 3]))
 
-    def distances(self, frames):
-        """Return the signed distance of every pair of the checker, posing the capsules."""
+    def distances(self, frames, fresh=False):
+        """
+        Return the signed distance of every pair of the checker, posing the capsules.
+
+        Into one DistanceResult, as timed; it keeps some of what an earlier pair left, and
+        a cylinder 1.1 m away was then found 1.2 cm deep. ``fresh``: a new one for each.
+        """
         segments = self.checker.model.segments(frames)
         poses = [coal.Transform3s(frame[:3, :3], frame[:3, 3])
                  for frame in (frame_along(start, end) for start, end in segments)]
@@ -83,29 +96,49 @@ class CoalScene:
             first = (self.capsules[bodies[0]], poses[bodies[0]])
             other = ((self.capsules[bodies[1]], poses[bodies[1]]) if len(bodies) == 2
                      else self.floor if second == 'the floor' else self.solids[second])
-            out.append(coal.distance(*first, *other, self.request, self.result))
+            out.append(coal.distance(*first, *other, self.request,
+                                     coal.DistanceResult() if fresh else self.result))
         return out
 
 
 def per_configuration(checker, configurations):
-    """Return (ours, coal's) seconds per configuration, checked one at a time."""
+    """
+    Return (ours, coal's) seconds per configuration, and their largest gap where one overlaps.
+
+    Checked one configuration at a time, the two in turns, each first every other time, and
+    each REPEATS times in a row, its fastest call counted; the gap (m) over the pairs either
+    finds overlapping, coal's found anew (CoalScene.distances).
+    """
     scene = CoalScene(checker)
     frames = [PUMA.frames(q) for q in configurations]
-    figures = []
-    for run in (lambda f: checker.distances(f), scene.distances):
-        start = time.perf_counter()
-        for f in frames:
-            run(f)
-        figures.append((time.perf_counter() - start) / len(frames))
-    return figures
+    runs = (checker.distances, scene.distances)
+    spent, ours = [0.0, 0.0], []
+    for k, f in enumerate(frames):
+        for which in ((0, 1) if k % 2 == 0 else (1, 0)):
+            fastest = math.inf
+            for _ in range(REPEATS):
+                start = time.perf_counter()
+                distances = runs[which](f)
+                fastest = min(fastest, time.perf_counter() - start)
+            spent[which] += fastest
+            if which == 0:
+                ours.append(distances)
+    ours = np.array(ours)
+    theirs = np.array([scene.distances(f, fresh=True) for f in frames])
+    overlapping = (ours < 0.0) | (theirs < 0.0)
+    gap = float(np.max(np.abs(ours - theirs)[overlapping], initial=0.0))
+    return spent[0] / len(frames), spent[1] / len(frames), gap
 
 
 def batch_rate(checker, robot, count, rng):
-    """Return configurations checked per second in one call of ``count``."""
+    """Return configurations checked per second in one call of ``count``, the fastest of 3."""
     configurations = np.array([robot.random(rng) for _ in range(count)])
-    start = time.perf_counter()
-    checker.smallest_distances(robot.frames_batch(configurations))
-    return count / (time.perf_counter() - start)
+    fastest = math.inf
+    for _ in range(REPEATS):
+        start = time.perf_counter()
+        checker.smallest_distances(robot.frames_batch(configurations))
+        fastest = min(fastest, time.perf_counter() - start)
+    return count / fastest
 
 
 def markers_of(obstacles):
@@ -178,10 +211,10 @@ def main():
         obstacles = cell(np.random.default_rng(5)) if shapes is None else cell(
             np.random.default_rng(5), shapes=shapes)
         checker = CollisionChecker(model, floor=True, obstacles=obstacles)
-        ours, theirs = per_configuration(checker, configurations)
+        ours, theirs, gap = per_configuration(checker, configurations)
         print(f'   {name} ({checker.pair_count} pairs): dh_robot_sim {1e6 * ours:7.1f} us, '
               f'coal {1e6 * theirs:7.1f} us: {theirs / ours:.2f}x as fast as coal '
-              '(goal > 1)')
+              f"(goal >= 1.5); overlapping pairs within {gap:.1e} m of coal's")
     print('2. batches, one call')
     ur5 = load_preset('ur5')
     self_only = CollisionChecker(BodyModel(ur5))

@@ -4,20 +4,23 @@ The collision checker (dh_robot_sim.collision) against coal, on the URDF's own b
 coal, the maintained successor of hpp-fcl, is the oracle: the URDF's <collision> elements
 (a capsule is a cylinder and two spheres), posed by yourdfpy's forward kinematics, checked
 pair by pair with coal's GJK/EPA against the floor and random boxes, spheres and
-cylinders, over more than 10,000 configurations of presets and random tables.
+cylinders, over more than 10,000 configurations of presets and random tables. The gap of
+two bodies apart is the least of their parts'; the depth of two that overlap, the shortest
+translation that separates them, is not, so it is checked with coal's own capsule, of the
+URDF cylinder's pose, length and radius.
 """
 
 import io
 import math
 
 import coal
-from dh_robot_sim import load_preset, Robot
-from dh_robot_sim.bodies import BodyModel
+from dh_robot_sim import collision, load_preset, Robot
+from dh_robot_sim.bodies import BodyModel, frame_along, robot_size
 from dh_robot_sim.collision import (BOX, CHECK_BUDGET, CollisionChecker, CYLINDER,
-                                    first_blocked, Obstacle, obstacle_problem,
+                                    first_blocked, MAX_SWEEP_CHECKS, Obstacle, obstacle_problem,
                                     point_segment_distance, segment_box_distance,
                                     segment_cylinder_distance, segment_segment_distance,
-                                    SPHERE, sweep, sweep_checks, travel_bound)
+                                    SPHERE, Sweep, sweep, sweep_checks, travel_bound)
 from dh_robot_sim.kinematics import quaternion_to_matrix
 from dh_robot_sim.urdf import robot_to_urdf
 from hypothesis import assume, given, HealthCheck, settings, strategies as st
@@ -93,11 +96,27 @@ class UrdfBodies:
         return coal.Transform3s(pose[:3, :3], pose[:3, 3])
 
 
-def coal_distance(first, second):
-    """Return coal's signed distance between two unions of (geometry, transform) (m)."""
+def coal_request(loose=False):
+    """
+    Return coal's DistanceRequest for signed distances, as tight as it stays reliable.
+
+    ``loose``: its EPA at its defaults, 1e-6 in 64 steps, which leave segments through a
+    cylinder up to 3.1e-6 m too shallow (in 10,000), and never too deep. At 1e-7 in 128
+    steps they came within 4.5e-7 m, but for 1 in 10,000 it went astray, 2.4 cm too deep
+    (at 1e-8, 1 in 100, or to -1.8e308 m).
+    """
     request = coal.DistanceRequest()
     request.enable_signed_distance = True
     request.gjk_tolerance = 1e-10  # tighter, GJK can stop short: 1e-12 gave 0.18 for 0.30
+    if not loose:
+        request.epa_tolerance = 1e-7
+        request.epa_max_iterations = 128
+    return request
+
+
+def coal_distance(first, second, loose=False):
+    """Return coal's signed distance between two unions of (geometry, transform) (m)."""
+    request = coal_request(loose)
     best = math.inf
     for geometry_a, pose_a in first:
         for geometry_b, pose_b in second:
@@ -107,39 +126,87 @@ def coal_distance(first, second):
     return best
 
 
+def assert_as_deep_as_coal(ours, tight, loose, err_msg=''):
+    """
+    Assert that ``ours``, signed distances (m) of overlapping pairs, are coal's.
+
+    Within 1e-6 m of ``tight``, coal's with coal_request(); where that went astray, deeper
+    than ours, within 5e-6 m of coal's loose figures and not deeper than them: ``loose``,
+    a function of the indices of those pairs, returns them.
+    """
+    ours, tight = np.atleast_1d(ours), np.atleast_1d(tight)
+    astray = np.flatnonzero(~(np.abs(ours - tight) <= 1e-6))
+    if len(astray):
+        np.testing.assert_array_less(tight[astray], ours[astray], err_msg=err_msg)
+        shallower = np.asarray(loose(astray)) - ours[astray]
+        assert np.all((shallower >= -1e-9) & (shallower <= 5e-6)), err_msg
+
+
+def coal_capsule(start, end, radius):
+    """Return (coal Capsule, Transform3s) of the segment start-end (world, m) and radius."""
+    frame = frame_along(np.asarray(start, dtype=float), np.asarray(end, dtype=float))
+    return (coal.Capsule(radius, float(np.linalg.norm(np.subtract(end, start)))),
+            coal.Transform3s(frame[:3, :3], frame[:3, 3]))
+
+
 FLOOR = [(coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0), coal.Transform3s())]
 
 
-def oracle_distances(checker, posed):
-    """Return coal's signed distance of each of checker.pairs, in its order."""
+def oracle_distances(checker, posed, capsules=False, which=None, loose=False):
+    """
+    Return coal's signed distance of checker.pairs, in its order, or of pairs ``which``.
+
+    ``posed``: UrdfBodies.posed(q). ``capsules``: each body as coal's capsule, of its URDF
+    cylinder's pose, length and radius, not as the union of its parts. ``loose``: with
+    coal_request(loose=True).
+    """
     obstacles = {f'obstacle {o.label}': [coal_obstacle(o)] for o in checker.obstacles}
+    if capsules:
+        posed = [[(coal.Capsule(cylinder.radius, 2.0 * cylinder.halfLength), pose)]
+                 for (cylinder, pose), *_ in posed]
+    pairs = checker.pairs
     distances = []
-    for first, second, bodies in checker.pairs:
+    for index in range(len(pairs)) if which is None else which:
+        _, second, bodies = pairs[index]
         other = (posed[bodies[1]] if len(bodies) == 2
                  else FLOOR if second == 'the floor' else obstacles[second])
-        distances.append(coal_distance(posed[bodies[0]], other))
+        distances.append(coal_distance(posed[bodies[0]], other, loose))
     return np.array(distances)
 
 
 def compare(robot, configurations, rng):
     """Check ``configurations`` of ``robot`` against coal; return (pairs, collisions) seen."""
     model = BodyModel(robot)
-    checker = CollisionChecker(model, floor=True, obstacles=random_obstacles(rng, robot.reach))
+    # a robot of reach 0 (a tool offset only) gets obstacles as large as one of 0.2 m: of
+    # size 0, all at its base, coal gave up or took a sphere on a link for a point
+    checker = CollisionChecker(model, floor=True,
+                               obstacles=random_obstacles(rng, robot_size(robot)))
     bodies = UrdfBodies(robot, model)
     seen = collided = 0
-    for q in configurations:
+    # all at once, as a sweep checks them: far pairs by spheres about them first
+    stacked = checker.distances(np.array([robot.frames(q) for q in configurations]))
+    for q, batched in zip(configurations, stacked):
         ours = checker.distances(robot.frames(q), exact=True)
-        theirs = oracle_distances(checker, bodies.posed(q))
-        culled = checker.distances(robot.frames(q))  # far solids by their bounding spheres
+        posed = bodies.posed(q)
+        theirs = oracle_distances(checker, posed)
+        culled = checker.distances(robot.frames(q))  # far pairs by their lower bounds
+        for bounded in (culled, batched):
+            assert bounded.min(initial=math.inf) == pytest.approx(ours.min(initial=math.inf),
+                                                                  abs=1e-12)
+            np.testing.assert_array_equal(bounded < 0.0, ours < 0.0)
+            assert np.all(bounded <= ours + 1e-12)
         assert culled.min(initial=math.inf) == ours.min(initial=math.inf)
-        np.testing.assert_array_equal(culled < 0.0, ours < 0.0)
-        assert np.all(culled <= ours + 1e-12)
         decided = np.abs(theirs) > APART
         np.testing.assert_array_equal(ours[decided] < 0.0, theirs[decided] < 0.0,
                                       err_msg=f'verdicts of {robot} at {q.tolist()}')
         apart = decided & (theirs > 0.0)
         np.testing.assert_allclose(ours[apart], theirs[apart], rtol=0.0, atol=1e-6,
                                    err_msg=f'distances of {robot} at {q.tolist()}')
+        overlapping = np.flatnonzero(decided & (theirs < 0.0))
+        assert_as_deep_as_coal(
+            ours[overlapping], oracle_distances(checker, posed, True, overlapping),
+            lambda astray: oracle_distances(checker, posed, True, overlapping[astray], True),
+            err_msg=f'depths of {robot} at {q.tolist()}')
         seen += int(np.sum(decided))
         collided += int(np.sum(decided & (theirs < 0.0)))
     return seen, collided
@@ -183,16 +250,127 @@ def test_box_and_cylinder_distances_of_known_figures():
     # past an edge, parallel to it, 1 m beyond the faces x = 1 and y = 1
     assert segment_box_distance(np.array([2.0, 2.0, -5.0]), np.array([2.0, 2.0, 5.0]),
                                 half) == pytest.approx(math.sqrt(2.0))
-    # through the middle: its deepest point is 1 m inside
+    # through the middle, along x: the shortest way out is 1 m sideways
     assert segment_box_distance(np.array([-5.0, 0.0, 0.0]), np.array([5.0, 0.0, 0.0]),
                                 half) == pytest.approx(-1.0)
-    # a cylinder of radius 1 and height 2: beside it, above its rim, and along its axis
+    # a cylinder of radius 1 and height 2: beside it, above its rim, and along its axis (out
+    # by its radius, sideways)
     assert segment_cylinder_distance(np.array([3.0, 0.0, -0.5]), np.array([3.0, 0.0, 0.5]),
                                      1.0, 1.0) == pytest.approx(2.0)
     assert segment_cylinder_distance(np.array([4.0, 0.0, 5.0]), np.array([-4.0, 0.0, 5.0]),
                                      1.0, 1.0) == pytest.approx(4.0)
     assert segment_cylinder_distance(np.array([0.0, 0.0, -3.0]), np.array([0.0, 0.0, 3.0]),
                                      1.0, 1.0) == pytest.approx(-1.0)
+    # level, beside and above it: nearest to the rim at (1, 0, 1)
+    assert segment_cylinder_distance(np.array([1.5, -3.0, 2.0]), np.array([1.5, 3.0, 2.0]),
+                                     1.0, 1.0) == pytest.approx(math.hypot(0.5, 1.0))
+
+
+def coal_segment_distance(start, end, radius, geometry, loose=False):
+    """Return coal's signed distance (m) of the capsule start-end from ``geometry`` at 0."""
+    return coal.distance(*coal_capsule(start, end, radius), geometry, coal.Transform3s(),
+                         coal_request(loose), coal.DistanceResult())
+
+
+def test_a_segment_through_a_cube_corner_to_corner_is_as_deep_as_coal_says():
+    # the shortest way out is normal to the diagonal, towards an edge: along n = (1, -1, 0)
+    # / sqrt(2) the cube reaches sqrt(2), the segment 0, and no other direction does better
+    # (along an axis it is 1 + 2); its deepest point, the centre, is only 1 m inside
+    start, end, half = np.full(3, -2.0), np.full(3, 2.0), np.ones(3)
+    assert segment_box_distance(start, end, half) == pytest.approx(-math.sqrt(2.0), abs=1e-12)
+    assert coal_segment_distance(start, end, 0.01, coal.Box(2.0, 2.0, 2.0)) == pytest.approx(
+        -math.sqrt(2.0) - 0.01, abs=1e-9)
+
+
+def test_a_segment_through_a_box_is_not_measured_as_touching_it():
+    # the stationary point of the piece by which it leaves the box was rounded one ulp out
+    # of it, and this segment, 0.43 m deep, was measured 2.8e-17 m apart
+    start = np.array([-1.0642875556245153, 0.0252567207903987, 1.053225124813286])
+    end = np.array([1.192633908196371, 0.7951362118564702, -0.8067086187123512])
+    half = np.array([0.06570125375210265, 0.8226067272402589, 0.9171177984138357])
+    ours = segment_box_distance(start, end, half)
+    assert ours == pytest.approx(coal_segment_distance(start, end, 0.0, coal.Box(*(2.0 * half))),
+                                 abs=1e-9)
+    assert ours < -0.4
+
+
+def through(half, inside, direction, before, after):
+    """Return (start, end) of a segment through the point ``inside`` * ``half`` (m)."""
+    direction = np.array(direction)
+    assume(np.linalg.norm(direction) > 0.1)
+    direction /= np.linalg.norm(direction)
+    point = np.array(inside) * half
+    reach = np.linalg.norm(half)  # more than that from the point, an end is outside
+    return (point - (2.0 + before) * reach * direction,
+            point + (2.0 + after) * reach * direction)
+
+
+extents = st.tuples(*[st.floats(0.01, 1.0)] * 3)
+inner = st.tuples(*[st.floats(-0.99, 0.99)] * 3)
+directions = st.tuples(*[st.floats(-1.0, 1.0)] * 3)
+lengths = st.floats(0.0, 2.0)
+radii = st.floats(0.0, 0.05)
+
+
+@settings(max_examples=300, deadline=None)
+@given(extents, inner, directions, lengths, lengths, radii)
+def test_a_segment_through_a_box_is_as_deep_as_coal_says(half, inside, direction, before,
+                                                         after, radius):
+    half = np.array(half)
+    start, end = through(half, inside, direction, before, after)
+    ours = segment_box_distance(start, end, half)
+    assert ours < 0.0
+    theirs = coal_segment_distance(start, end, radius, coal.Box(*(2.0 * half)))
+    assert ours - radius == pytest.approx(theirs, abs=1e-6)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 2 ** 32 - 1))
+def test_a_segment_through_a_cylinder_is_as_deep_as_coal_says(seed):
+    # drawn from a seed, not shrunk to round numbers: coal's EPA creeps where many ways
+    # out are as short, and for a segment along the axis of a cylinder of radius 1, 1 m
+    # deep, stopped at 0.995 m
+    rng = np.random.default_rng(seed)
+    cylinder_radius, half_height = rng.uniform(0.01, 1.0, 2)
+    # its inscribed box, x and y at radius / sqrt(2), holds the point it passes
+    half = np.array([cylinder_radius / math.sqrt(2.0)] * 2 + [half_height])
+    start, end = through(half, rng.uniform(-0.99, 0.99, 3), rng.normal(size=3),
+                         *rng.uniform(0.0, 2.0, 2))
+    ours = segment_cylinder_distance(start, end, cylinder_radius, half_height)
+    assert ours < 0.0
+    radius = rng.uniform(0.0, 0.05)
+    cylinder = coal.Cylinder(cylinder_radius, 2.0 * half_height)
+    assert_as_deep_as_coal(ours - radius, coal_segment_distance(start, end, radius, cylinder),
+                           lambda _: coal_segment_distance(start, end, radius, cylinder, True))
+
+
+points = st.tuples(*[st.floats(-2.0, 2.0)] * 3)
+
+
+@settings(max_examples=300, deadline=None)
+@given(extents, points, points, radii)
+def test_a_segment_beside_a_box_is_as_far_as_coal_says(half, start, end, radius):
+    # apart, where coal's GJK holds to 1e-10 m; segments along an axis or a face as often
+    half, start, end = np.array(half), np.array(start), np.array(end)
+    assume(np.linalg.norm(end - start) > 1e-3)
+    theirs = coal_segment_distance(start, end, radius, coal.Box(*(2.0 * half)))
+    assume(theirs > 1e-3)
+    assert segment_box_distance(start, end, half) - radius == pytest.approx(theirs, abs=1e-6)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(0.01, 1.0), st.floats(0.01, 1.0), points, points, radii)
+def test_a_segment_beside_a_cylinder_is_as_far_as_coal_says(cylinder_radius, half_height,
+                                                            start, end, radius):
+    # apart likewise: level segments (the cylinder projects along them to a rectangle, to
+    # whose corners the nearest was missed once) and upright ones as often as any
+    start, end = np.array(start), np.array(end)
+    assume(np.linalg.norm(end - start) > 1e-3)
+    theirs = coal_segment_distance(start, end, radius,
+                                   coal.Cylinder(cylinder_radius, 2.0 * half_height))
+    assume(theirs > 1e-3)
+    ours = segment_cylinder_distance(start, end, cylinder_radius, half_height)
+    assert ours - radius == pytest.approx(theirs, abs=1e-6)
 
 
 # ---------------------------------------------------------------------- the model
@@ -270,6 +448,25 @@ def test_a_batch_of_configurations_gives_each_its_own_smallest_distance():
     batch = checker.smallest_distances(frames)
     one_by_one = [checker.clearance(f).distance for f in frames]
     np.testing.assert_allclose(batch, one_by_one, rtol=0.0, atol=1e-12)
+    # every pair measured, and a stack of any shape
+    exact = checker.distances(frames.reshape((5, 10) + frames.shape[1:]), exact=True)
+    np.testing.assert_allclose(exact.reshape(50, -1),
+                               [checker.distances(f, exact=True) for f in frames],
+                               rtol=0.0, atol=1e-12)
+
+
+def test_a_configuration_of_many_pairs_with_solids_is_bounded_by_spheres_first(monkeypatch):
+    robot = load_preset('panda')
+    rng = np.random.default_rng(9)
+    checker = CollisionChecker(BodyModel(robot), floor=True,
+                               obstacles=random_obstacles(rng, robot.reach, count=30))
+    monkeypatch.setattr(collision, 'NEAR_ROWS', 0)  # as if those 180 pairs were 500 or more
+    for q in (robot.random(rng) for _ in range(100)):
+        frames = robot.frames(q)
+        bounded, exact = checker.distances(frames), checker.distances(frames, exact=True)
+        assert bounded.min() == pytest.approx(exact.min(), abs=1e-12)
+        np.testing.assert_array_equal(bounded < 0.0, exact < 0.0)
+        assert np.all(bounded <= exact + 1e-12)
 
 
 # ---------------------------------------------------------------------- the protective stop
@@ -285,6 +482,22 @@ def test_a_sweep_checks_so_finely_that_no_body_moves_more_than_its_radius(robot,
     if len(model):
         moved = np.linalg.norm(np.diff(ends, axis=0), axis=-1).max()
         assert moved <= model.radius * (1.0 + 1e-9)
+
+
+def test_sweep_checks_are_bounded_and_never_raise_for_any_radius_or_travel():
+    robot = load_preset('puma560')
+    start, end = robot.home, robot.home + 0.1
+    # travel / radius is inf (2.2e-308), or a radius of 0 would divide by it
+    for radius in (2.2e-308, 5e-324, 0.0):
+        assert sweep_checks(robot, radius, start, end) == MAX_SWEEP_CHECKS
+    assert sweep_checks(robot, 0.0, start, start) == 1  # no travel
+    for far in (math.inf, math.nan):
+        assert sweep_checks(robot, 0.01, start, np.full(6, far)) == 1
+    # with bodies of radius 0, a sweep stops when its time is up, neither done nor blocked
+    checker = CollisionChecker(BodyModel(robot, radius=0.0),
+                               obstacles=[Obstacle('cell/1', BOX, np.eye(4), (0.1, 0.1, 0.1))])
+    result = sweep(robot, checker, start, end, seconds=0.0)
+    assert isinstance(result, Sweep) and result.blocked is None and not result.complete
 
 
 @settings(max_examples=60, deadline=None)
