@@ -12,6 +12,7 @@ import subprocess
 import sys
 
 from action_msgs.msg import GoalStatus
+from coal_oracle import oracle_distances, UrdfBodies
 from control_msgs.action import FollowJointTrajectory
 from dh_robot_sim import load_preset
 from dh_robot_sim.bodies import BodyModel
@@ -23,7 +24,7 @@ import numpy as np
 import pytest
 from ros_harness import (Cdr, duration, end_with_parent, FollowClient, humble_cube_array,
                          LATCHED)
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -170,6 +171,58 @@ def test_a_robot_in_collision_may_leave_but_not_go_deeper(cell):
     assert np.allclose(cell.settle(), inside, rtol=0.0, atol=1e-12)  # held
     cell.probe.send([], PUMA.home)  # out of it, and away
     cell.settle(PUMA.home)
+
+
+# a slab across the upper arm, whose axis (along x at z = 0 at home) passes through it
+# 20 mm above its lower face; raising joint 2 takes the arm deeper
+SLAB_AT, SLAB_SIZE = (0.3, 0.0, 0.13), (0.05, 0.6, 0.3)
+
+
+def slab_marker():
+    marker = sphere_marker(marker_id=7, at=SLAB_AT)
+    marker.type = Marker.CUBE
+    marker.scale.x, marker.scale.y, marker.scale.z = SLAB_SIZE
+    return marker
+
+
+def published_urdf(probe):
+    """Return the robot_description the node latched (a new subscriber hears it)."""
+    heard = []
+    subscription = probe.node.create_subscription(String, 'robot_description', heard.append,
+                                                  LATCHED)
+    assert probe.spin_until(lambda: heard)
+    probe.node.destroy_subscription(subscription)
+    return heard[-1].data
+
+
+def test_a_link_through_a_box_is_as_deep_as_coal_says_and_a_stop_lets_it_no_deeper(cell):
+    pose = np.eye(4)
+    pose[:3, 3] = SLAB_AT
+    slab = CollisionChecker(BodyModel(PUMA), obstacles=[Obstacle('cell/7', BOX, pose,
+                                                                 SLAB_SIZE)])
+    bodies = UrdfBodies(PUMA, slab.model, urdf=published_urdf(cell.probe))
+
+    def coal_says(q):
+        return float(oracle_distances(slab, bodies.posed(q), capsules=True).min())
+    cell.publish(slab_marker())
+    assert coal_says(PUMA.home) < -0.03  # the axis 20 mm in, and the radius
+    assert cell.probe.spin_until(lambda: cell.distances and cell.distances[-1] < -0.03)
+    assert cell.distances[-1] == pytest.approx(coal_says(PUMA.home), abs=1e-4)
+    assert cell.probe.set_parameters(collision_check='stop')[0].successful
+    cell.probe.states.clear()
+    cell.probe.send([], RAISED)
+    cell.probe.spin_for(0.5)
+    cell.probe.send([], [0.0, 0.05, 0.0, 0.0, 0.0, 0.0])
+    cell.probe.spin_for(0.5)
+    published = [np.array(state.position) for state in cell.probe.states]
+    assert published
+    depths = [coal_says(q) for q in published]
+    assert min(depths) >= coal_says(PUMA.home) - 1e-4
+    assert all(later >= earlier - 1e-4 for earlier, later in zip(depths, depths[1:]))
+    cell.probe.send([], [0.0, -0.05, 0.0, 0.0, 0.0, 0.0])  # out of it, and away
+    cell.settle([0.0, -0.05, 0.0, 0.0, 0.0, 0.0])
+    assert cell.distances[-1] == pytest.approx(coal_says(cell.settle()), abs=1e-4)
+    assert cell.distances[-1] > coal_says(PUMA.home)
 
 
 def test_a_goal_through_an_obstacle_is_aborted_as_path_tolerance_violated(cell):
