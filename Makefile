@@ -91,7 +91,7 @@ endif
 # no colcon build, no install sourced; the few that look up an installed program are
 # skipped here, saying so (-rs), and make test runs them. Two pytest processes at once
 # (TEST_JOBS=1: one), the linters and the collision checks against coal in one.
-FAST_HEAVY := test/test_flake8.py test/test_pep257.py test/test_collision.py
+FAST_HEAVY := test/test_flake8.py test/test_pep257.py test/test_collision.py test/test_robot.py
 FAST_ENV := source $(VENV)/bin/activate && unset AMENT_PREFIX_PATH CMAKE_PREFIX_PATH && \
 	export PYTHONPATH=$(CURDIR)
 test-fast: $(STAMP)

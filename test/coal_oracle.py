@@ -8,6 +8,7 @@ overlap, the shortest translation that separates them, is not, so it is measured
 coal's own capsule, of the URDF cylinder's pose, length and radius.
 """
 
+import functools
 import io
 import math
 
@@ -120,6 +121,11 @@ def coal_capsule(start, end, radius):
 FLOOR = [(coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0), coal.Transform3s())]
 
 
+@functools.lru_cache(maxsize=1)
+def _pairs(checker):
+    return checker.pairs
+
+
 def oracle_distances(checker, posed, capsules=False, which=None, loose=False):
     """
     Return coal's signed distance of checker.pairs, in its order, or of pairs ``which``.
@@ -132,7 +138,7 @@ def oracle_distances(checker, posed, capsules=False, which=None, loose=False):
     if capsules:
         posed = [[(coal.Capsule(cylinder.radius, 2.0 * cylinder.halfLength), pose)]
                  for (cylinder, pose), *_ in posed]
-    pairs = checker.pairs
+    pairs = _pairs(checker)
     distances = []
     for index in range(len(pairs)) if which is None else which:
         _, second, bodies = pairs[index]

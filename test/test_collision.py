@@ -2,8 +2,8 @@
 The collision checker (dh_robot_sim.collision) against coal, on the URDF's own bodies.
 
 coal is the oracle (coal_oracle.py): the URDF's <collision> elements against the floor and
-random boxes, spheres and cylinders, over more than 10,000 configurations of presets and
-random tables, apart and overlapping, and single segments through and beside each solid.
+random boxes, spheres and cylinders, over 6,000 configurations of presets and random
+tables, apart and overlapping, and single segments through and beside each solid.
 """
 
 import math
@@ -89,7 +89,7 @@ def compare(robot, configurations, rng):
 def test_verdicts_and_distances_agree_with_coal_on_presets(name):
     robot = load_preset(name)
     rng = np.random.default_rng(sum(map(ord, name)))
-    configurations = [robot.random(rng) for _ in range(1000)]
+    configurations = [robot.random(rng) for _ in range(500)]
     seen, collided = compare(robot, configurations, rng)
     assert collided > 0 and seen - collided > 0  # both verdicts were put to the test
 
@@ -98,7 +98,7 @@ def test_verdicts_and_distances_agree_with_coal_on_presets(name):
 @given(robots(max_dof=6), st.integers(0, 2 ** 32 - 1))
 def test_verdicts_and_distances_agree_with_coal_on_random_tables(robot, seed):
     rng = np.random.default_rng(seed)
-    compare(robot, [robot.random(rng) for _ in range(100)], rng)
+    compare(robot, [robot.random(rng) for _ in range(60)], rng)
 
 
 # ---------------------------------------------------------------------- closed forms

@@ -76,7 +76,7 @@ class DhSimNode(Node):
         bodies = self.bodies_of(robot)
         self.simulator = Simulator(robot, bodies, limits, 1.0 / self.value('sim_rate'),
                                    CollisionGuard(*self._collision_settings()))
-        self._motion_timer = None
+        self._motion_timer = self._state_timer = None
         self._state = StatePublisher(self, self._frame_id)
         self._tf = TfPublisher(self, self.value('frame_prefix')) \
             if self.value('publish_tf') and tf_available() else None
@@ -155,7 +155,7 @@ class DhSimNode(Node):
         self._state.install(robot)
         self.installed_parameters = parameters
         self.settings.dof = robot.dof
-        if getattr(self, '_state_timer', None) is not None:  # a ~/set: the start-up's are new
+        if self._state_timer is not None:  # a ~/set: the start-up's controllers are new
             self._controllers.install(robot)
         # Each of the URDF, the markers and /tf_static of 100 joints is up to 13 ms of
         # Python: they go out from turns of their own, after this state.
@@ -214,7 +214,7 @@ class DhSimNode(Node):
             self._publish_state(moved=True)
             # The periodic republish is for a robot at rest: while states go out faster than
             # publish_rate, it waits.
-            if getattr(self, '_state_timer', None) is not None:
+            if self._state_timer is not None:
                 self._state_timer.reset()
         for kind, words in outcome.notes:
             self._warn(kind, words)
