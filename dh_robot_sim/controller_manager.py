@@ -11,6 +11,7 @@ changes nothing. Never imports rclpy.
 """
 
 from dataclasses import dataclass, field
+import math
 
 UNCONFIGURED, INACTIVE, ACTIVE, FINALIZED = 'unconfigured', 'inactive', 'active', 'finalized'
 JOINT_TRAJECTORY = 'joint_trajectory_controller/JointTrajectoryController'
@@ -292,13 +293,45 @@ def controllers_in(document):
     return list(listed.items())
 
 
+def params_files(argv):
+    """
+    Return the paths given as ``--params-file`` among the ROS arguments of ``argv``, in order.
+
+    ROS arguments run from ``--ros-args`` to ``--`` (or the end), as rcl reads them.
+    """
+    files, in_ros_args = [], False
+    for k, token in enumerate(argv):
+        if token == '--ros-args':
+            in_ros_args = True
+        elif token == '--':
+            in_ros_args = False
+        elif in_ros_args and token == '--params-file' and k + 1 < len(argv):
+            files.append(argv[k + 1])
+    return files
+
+
+def forward_command_problem(joints, values):
+    """
+    Return why ``values`` cannot be a forward controller's command to ``joints``, or None.
+
+    One finite value per joint, as forward_command_controller takes them.
+    """
+    if len(values) != len(joints):
+        return (f'{len(values):,} values for {len(joints)} joints '
+                f"({', '.join(joints)})")
+    bad = [f'{joint} is {value!r}' for joint, value in zip(joints, values)
+           if not math.isfinite(value)]
+    return ', '.join(bad) if bad else None
+
+
 def _shown(name):
     """Return a peer's name as it may go into a log line: at most 64 characters."""
     return name if len(name) <= 64 else f'{name[:64]}...'
 
 
 __all__ = ['ACTIVE', 'BEST_EFFORT', 'Controller', 'CONTROLLER_TYPES', 'ControllerManager',
-           'ControllerRefused', 'FINALIZED', 'FORWARD_COMMAND', 'Hardware', 'INACTIVE',
+           'ControllerRefused', 'FINALIZED', 'FORWARD_COMMAND', 'forward_command_problem',
+           'Hardware', 'INACTIVE', 'params_files',
            'interfaces_of', 'JOINT_GROUP_POSITION', 'JOINT_STATE_BROADCASTER',
            'JOINT_TRAJECTORY', 'MAX_NAMES', 'node_sections', 'STRICT', 'Switch',
            'UNCONFIGURED', 'controllers_in']

@@ -170,13 +170,6 @@ def controller_name(name, value):
     return problem
 
 
-def tolerance(name, value):
-    """Return why ``value`` is not a tolerance from 0 to 1e6, or None."""
-    if not (_is_number(value) and math.isfinite(value) and 0.0 <= value <= 1e6):
-        return f'{name} must be a number from 0 to 1e6, got {value!r}'
-    return None
-
-
 COLLISION_CHECKS = ('off', 'warn', 'stop')
 MAX_LINK_RADIUS = 1.0  # m
 # m: a protective stop checks a move at steps of the radius, so a thinner link would make
@@ -332,7 +325,7 @@ def _publishing_specs():
 
 
 def _motion_specs():
-    """Return the parameters of motion: speed limits, the trajectory controller, tolerances."""
+    """Return the parameters of motion: speed limits and the trajectory controller."""
     return (
         ParameterSpec('max_joint_velocity', 'double or double[]', 0.0,
                       'joint speed limits (rad/s or m/s, 1e-6 to 1e6): one for all or one per '
@@ -340,27 +333,14 @@ def _motion_specs():
         ParameterSpec('controller_name', 'string', 'joint_trajectory_controller',
                       'serve <controller_name>/follow_joint_trajectory (FollowJointTrajectory) '
                       'and <controller_name>/controller_state, and take trajectories on '
-                      '<controller_name>/joint_trajectory, as joint_trajectory_controller; '
-                      'empty: none of them', controller_name, '`joint_trajectory_controller`',
+                      '<controller_name>/joint_trajectory, as joint_trajectory_controller, '
+                      'whose parameters are on its own node; empty: none of them',
+                      controller_name, '`joint_trajectory_controller`',
                       read_only=True),
-        ParameterSpec('allow_partial_joints_goal', 'bool', False,
-                      'a FollowJointTrajectory goal may name some joints; the others hold',
-                      flag, 'false'),
-        ParameterSpec('action_monitor_rate', 'double', 20.0,
-                      'rate of FollowJointTrajectory feedback (Hz, 1 to 100)',
-                      rate_between(1.0, 100.0), '20', read_only=True, dynamic_typing=True),
-        ParameterSpec('path_tolerance', 'double', 0.0,
-                      "a goal's default position tolerance on the way (rad or m, 0 to 1e6; "
-                      '0 = none), for a joint whose goal gives 0', tolerance, '0',
-                      dynamic_typing=True),
-        ParameterSpec('goal_tolerance', 'double', 0.01,
-                      "a goal's default position tolerance at the end (rad or m, 0 to 1e6; "
-                      '0 = none), for a joint whose goal gives 0', tolerance, '0.01',
-                      dynamic_typing=True),
-        ParameterSpec('goal_time_tolerance', 'double', 0.0,
-                      "a goal's default time after its last point to be within the goal "
-                      'tolerance (s, 0 to 1e6; 0 = until the robot comes to rest)', tolerance,
-                      '0', dynamic_typing=True),
+        ParameterSpec('inactive_controllers', 'string[]', [],
+                      'controllers of a ros2_controllers.yaml (--params-file) to load and '
+                      'configure but leave inactive, as `spawner --inactive` does',
+                      string_list, '[]', read_only=True, dynamic_typing=True),
     )
 
 

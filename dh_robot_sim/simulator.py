@@ -16,9 +16,9 @@ import numpy as np
 from .collision_guard import CollisionGuard, describe_contact
 from .commands import CommandRefused, interpret_command
 from .ik import IkSolver
-from .motion import Motion, Trajectory
+from .motion import Motion, Trajectory, TrajectoryRefused
 from .tolerances import (goal_joints_problem, goal_verdict, path_violation, refusal_verdict,
-                         Tolerances, Verdict)
+                         ToleranceRefused, Tolerances, Verdict)
 
 
 class Unreachable(CommandRefused):
@@ -90,21 +90,78 @@ class Outcome:
 
 @dataclass
 class GoalSettings:
-    """The trajectory controller's settings a goal is started with (rad or m, s)."""
+    """
+    The trajectory controller's settings a goal is prepared with (rad or m, s).
+
+    ``path_tolerance`` and ``goal_tolerance``: the default position tolerances, one for
+    every joint or a {joint: tolerance} (constraints.<joint>.trajectory and .goal; 0 and
+    a joint left out: not checked); ``goal_time_tolerance``: constraints.goal_time;
+    ``stopped_velocity_tolerance``: the default goal velocity tolerance (0: not checked);
+    ``joints``: the controller's, which a goal may name (None: the robot's).
+    """
 
     allow_partial_joints_goal: bool = False
-    path_tolerance: float = 0.0
-    goal_tolerance: float = 0.01
+    path_tolerance: Any = 0.0
+    goal_tolerance: Any = 0.01
     goal_time_tolerance: float = 0.0
+    stopped_velocity_tolerance: float = 0.0
+    allow_nonzero_velocity_at_trajectory_end: bool = True
+    joints: Optional[tuple] = None
+
+    def defaults(self, names):
+        """Return the default tolerances of a goal over ``names``, as Tolerances takes them."""
+        def per_joint(value):
+            if isinstance(value, dict):
+                return np.array([float(value.get(name, 0.0)) for name in names])
+            return np.full(len(names), float(value))
+        return (per_joint(self.path_tolerance), per_joint(self.goal_tolerance),
+                self.goal_time_tolerance, self.stopped_velocity_tolerance)
 
 
 class PreparedGoal(NamedTuple):
-    """A goal checked and built for ``robot``: its names, trajectory and tolerances."""
+    """
+    A goal checked and built for ``robot``: its names, trajectory and tolerances.
+
+    ``notes``: (kind, words) to warn of, such as tolerances ignored for the defaults.
+    """
 
     robot: Any
     names: list
     trajectory: Trajectory
     tolerances: Tolerances
+    notes: tuple = ()
+
+
+def goal_start(stamp, now, times):
+    """
+    Return (start, times): when a goal's trajectory starts on the clock, and its times (s).
+
+    ``stamp``: its header's stamp (s; 0 for "now"); ``now``: the time it arrived. As
+    joint_trajectory_controller does, one stamped in the future starts at once, from where
+    the robot is, toward its first point at stamp + that point's time. Raises
+    TrajectoryRefused for one whose last point lies in the past.
+    """
+    times = np.asarray(times, dtype=float)
+    if stamp == 0.0:
+        return now, times
+    if len(times) and stamp + times[-1] < now:
+        raise TrajectoryRefused("it ends in the past: its stamp plus its last point's time "
+                                f'is {now - stamp - times[-1]:.3f} s ago')
+    if stamp > now:
+        return now, times + (stamp - now)
+    return stamp, times
+
+
+def end_velocity_problem(names, last_velocities):
+    """
+    Raise TrajectoryRefused if a trajectory's last point moves.
+
+    ``last_velocities``: that point's velocities, one per name, or empty for none given.
+    """
+    moving = [name for name, v in zip(names, last_velocities) if v != 0.0]
+    if moving:
+        raise TrajectoryRefused(f"its last point has a velocity for {', '.join(moving)} "
+                                '(allow_nonzero_velocity_at_trajectory_end is false)')
 
 
 def prepare_goal(robot, arrays, tolerances, goal_time, settings):
@@ -113,16 +170,26 @@ def prepare_goal(robot, arrays, tolerances, goal_time, settings):
 
     ``arrays``: its trajectory's (names, times, positions, velocities, accelerations);
     ``tolerances``: its (path, goal) lists of (name, position, velocity); ``goal_time``: its
-    goal time tolerance (s); ``settings``: GoalSettings. Raises JointsRefused, another
-    TrajectoryRefused or ToleranceRefused for a bad goal. Pure, so that a goal at the caps
-    is built on the thread that unpacked it, not on the command path.
+    goal time tolerance (s); ``settings``: GoalSettings. Raises JointsRefused or another
+    TrajectoryRefused for a bad goal; tolerances that cannot be used are replaced by the
+    defaults, with a note, as joint_trajectory_controller does. Pure, so that a goal at the
+    caps is built on the thread that unpacked it, not on the command path.
     """
     names = arrays[0]
-    goal_joints_problem(robot.joint_names, names, settings.allow_partial_joints_goal)
+    goal_joints_problem(robot.joint_names if settings.joints is None else settings.joints,
+                        names, settings.allow_partial_joints_goal)
+    if not settings.allow_nonzero_velocity_at_trajectory_end:
+        end_velocity_problem(names, arrays[3][-1] if len(arrays[3]) else ())
     trajectory = Trajectory(robot, *arrays)
-    checked = Tolerances(names, *tolerances, goal_time, (
-        settings.path_tolerance, settings.goal_tolerance, settings.goal_time_tolerance))
-    return PreparedGoal(robot, names, trajectory, checked)
+    defaults = settings.defaults(names)
+    notes = ()
+    try:
+        checked = Tolerances(names, *tolerances, goal_time, defaults)
+    except ToleranceRefused as refusal:
+        checked = Tolerances(names, [], [], 0.0, defaults)
+        notes = (('FollowJointTrajectory tolerances ignored',
+                  f"{refusal}; the controller's defaults are used"),)
+    return PreparedGoal(robot, names, trajectory, checked, notes)
 
 
 class _Goal:
@@ -297,6 +364,7 @@ class Simulator:
             self._end_goal(Verdict.INVALID_GOAL, 'preempted by a new FollowJointTrajectory goal',
                            outcome)
         self._note_clamped(trajectory, 'FollowJointTrajectory clamped to the limits', outcome)
+        outcome.notes.extend(goal.notes)
         self._follow(trajectory, start, outcome)
         self.goal = _Goal(token, names, trajectory, checked, self.motion.start,
                           self.motion.start_values)
@@ -435,5 +503,5 @@ class Simulator:
             self._end_goal(*judged, outcome)
 
 
-__all__ = ['GoalEnded', 'GoalSettings', 'Outcome', 'prepare_goal', 'PreparedGoal', 'Sample',
-           'sample_along', 'Simulator', 'Unreachable']
+__all__ = ['end_velocity_problem', 'goal_start', 'GoalEnded', 'GoalSettings', 'Outcome',
+           'prepare_goal', 'PreparedGoal', 'Sample', 'sample_along', 'Simulator', 'Unreachable']

@@ -104,26 +104,32 @@ class Tolerances:
         Take a goal's tolerances; ToleranceRefused names a bad or unknown joint's.
 
         ``path`` and ``goal``: (name, position, velocity) per joint, as the goal gives
-        them (any order, any subset); ``goal_time``: s; ``defaults``: the node's
-        (path_position, goal_position, goal_time), 0 meaning no check.
+        them (any order, any subset); ``goal_time``: s; ``defaults``: the controller's
+        (path_position, goal_position, goal_time[, goal_velocity]), each position and
+        velocity one for every name or one per name, 0 meaning no check.
         """
         index = {name: i for i, name in enumerate(names)}
-        path_default, goal_default, time_default = defaults
-        self.path_position = np.full(len(names), path_default if path_default > 0 else NO_CHECK)
-        self.goal_position = np.full(len(names), goal_default if goal_default > 0 else NO_CHECK)
+        path_default, goal_default, time_default, *velocity_default = defaults
+
+        def unless_zero(default):
+            default = np.broadcast_to(np.asarray(default, dtype=float), (len(names),))
+            return np.where(default > 0.0, default, NO_CHECK)
+        self.path_position = unless_zero(path_default)
+        self.goal_position = unless_zero(goal_default)
         self.path_velocity = np.full(len(names), NO_CHECK)
-        self.goal_velocity = np.full(len(names), NO_CHECK)
-        for kind, given, positions, velocities, position_default in (
-                ('path_tolerance', path, self.path_position, self.path_velocity, path_default),
-                ('goal_tolerance', goal, self.goal_position, self.goal_velocity, goal_default)):
+        self.goal_velocity = unless_zero(velocity_default[0] if velocity_default else 0.0)
+        for kind, given, positions, velocities in (
+                ('path_tolerance', path, self.path_position, self.path_velocity),
+                ('goal_tolerance', goal, self.goal_position, self.goal_velocity)):
             for name, position, velocity in given:
                 if name not in index:
                     raise ToleranceRefused(f'{kind} names {name!r}, not a joint of the '
                                            'trajectory')
                 i = index[name]
-                positions[i] = tolerance_value(position, position_default,
+                positions[i] = tolerance_value(position, positions[i],
                                                f'{kind} position of {name}')
-                velocities[i] = tolerance_value(velocity, 0.0, f'{kind} velocity of {name}')
+                velocities[i] = tolerance_value(velocity, velocities[i],
+                                                f'{kind} velocity of {name}')
         self.goal_time = tolerance_value(goal_time, time_default, 'goal_time_tolerance')
 
 

@@ -153,11 +153,11 @@ class Probe:
         assert self.spin_until(future.done, timeout), f'{service} did not answer'
         return future.result()
 
-    def set_parameters(self, timeout=10.0, **values):
-        """Set simulator parameters through its set_parameters service, as ros2 param does."""
+    def set_parameters(self, timeout=10.0, node_name='dh_sim_node', **values):
+        """Set ``node_name``'s parameters through its set_parameters, as ros2 param does."""
         from rcl_interfaces.srv import SetParameters
         from rclpy.parameter import Parameter
-        name = self.prefix + 'dh_sim_node/set_parameters'
+        name = self.prefix + node_name + '/set_parameters'
         if name not in self._clients:
             self._clients[name] = self.node.create_client(SetParameters, name)
         client = self._clients[name]
@@ -219,6 +219,10 @@ class FollowClient:
         handle = self.send_all([goal], timeout)[0].result()
         assert handle.accepted
         return handle
+
+    def rejects(self, goal, timeout=15.0):
+        """Send ``goal``; return whether the server rejected it."""
+        return not self.send_all([goal], timeout)[0].result().accepted
 
     def result(self, handle, timeout=15.0):
         """Wait for the result of ``handle``; return (status, Result)."""
@@ -352,6 +356,36 @@ def next_states(probe, count, timeout=10.0):
     start = len(probe.states)
     assert probe.spin_until(lambda: len(probe.states) >= start + count, timeout)
     return probe.states[start:]
+
+
+def goal_of(names, points, **fields):
+    """Return a Goal of ``points``: (time s, positions, velocities, accelerations) each."""
+    from control_msgs.action import FollowJointTrajectory  # built by make build
+    goal = FollowJointTrajectory.Goal(**fields)
+    goal.trajectory.joint_names = list(names)
+    goal.trajectory.points = [
+        JointTrajectoryPoint(positions=list(p), velocities=list(v), accelerations=list(a),
+                             time_from_start=duration(t)) for t, p, v, a in points]
+    return goal
+
+
+def controller_parameters(probe, names=None, node_name='joint_trajectory_controller'):
+    """Return {name: value} of the controller node's parameters, as ros2 param get reads them."""
+    from rcl_interfaces.srv import GetParameters, ListParameters
+    from rclpy.parameter import parameter_value_to_python
+    listing = probe.node.create_client(ListParameters, f'/{node_name}/list_parameters')
+    getting = probe.node.create_client(GetParameters, f'/{node_name}/get_parameters')
+    assert probe.spin_until(lambda: listing.service_is_ready() and getting.service_is_ready())
+    if names is None:
+        future = listing.call_async(ListParameters.Request())
+        assert probe.spin_until(future.done)
+        names = list(future.result().result.names)
+    future = getting.call_async(GetParameters.Request(names=names))
+    assert probe.spin_until(future.done)
+    values = [parameter_value_to_python(v) for v in future.result().values]
+    probe.node.destroy_client(listing)
+    probe.node.destroy_client(getting)
+    return dict(zip(names, values))
 
 
 def pose_message(transform, frame_id='world'):

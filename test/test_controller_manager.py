@@ -1,11 +1,14 @@
 """The controller manager's rules without ROS: lifecycle, claims and switches."""
 
+import math
+
 from dh_robot_sim.controller_manager import (ACTIVE, BEST_EFFORT, ControllerManager,
                                              ControllerRefused, FORWARD_COMMAND, Hardware,
                                              INACTIVE, JOINT_GROUP_POSITION,
                                              JOINT_STATE_BROADCASTER, JOINT_TRAJECTORY,
                                              MAX_NAMES, STRICT, UNCONFIGURED)
-from dh_robot_sim.controller_manager import controllers_in, node_sections
+from dh_robot_sim.controller_manager import (controllers_in, forward_command_problem,
+                                             node_sections, params_files)
 from hypothesis import given, settings, strategies as st
 import pytest
 import yaml
@@ -200,3 +203,22 @@ def test_a_ros2_controllers_yaml_names_its_controllers_in_the_files_order():
     assert node_sections(document, 'arm_controller')['joints'][-1] == 'joint6'
     assert node_sections(document, 'nobody') == {}
     assert controllers_in(None) == [] and controllers_in({'x': 3}) == []
+
+
+def test_params_files_are_read_from_the_ros_arguments_only_in_order():
+    argv = ['dh_sim_node', '--params-file', 'not_ros.yaml', '--ros-args', '-p', 'a:=1',
+            '--params-file', 'first.yaml', '-r', '__ns:=/arm', '--params-file', 'second.yaml',
+            '--', '--params-file', 'after.yaml', '--ros-args', '--params-file']
+    assert params_files(argv) == ['first.yaml', 'second.yaml']
+    assert params_files(['dh_sim_node']) == []
+
+
+@pytest.mark.parametrize('values, words', [
+    ([0.0] * 5, '5 values for 6 joints (joint1, joint2, joint3, joint4, joint5, joint6)'),
+    ([0.0] * 7, '7 values for 6 joints (joint1, joint2, joint3, joint4, joint5, joint6)'),
+    ([0.0, math.nan, 0.0, math.inf, 0.0, 0.0], 'joint2 is nan, joint4 is inf'),
+])
+def test_a_forward_command_of_the_wrong_length_or_not_finite_is_refused(values, words):
+    joints = [f'joint{k}' for k in range(1, 7)]
+    assert forward_command_problem(joints, values) == words
+    assert forward_command_problem(joints, [0.5] * 6) is None

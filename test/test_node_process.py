@@ -85,6 +85,13 @@ def test_two_namespaced_robots_do_not_interfere_and_sigterm_exits_0(simulators, 
     (['-p', 'robot_name:=../../etc/x'], ['robot_name', 'must name a file, not a path']),
     (['-p', 'preset:=/dev/stdin'], ["unknown preset '/dev/stdin', expected a .yaml or .yml"]),
     (['-p', 'workspace_samples:=100000000'], ['at most 200,000']),
+    # the trajectory controller's own parameters, on its node
+    (['-p', 'joint_trajectory_controller:joints:=[joint1, jointX]'],
+     ['joint_trajectory_controller: joints: jointX: not a joint of the robot']),
+    (['-p', 'joint_trajectory_controller:interpolation_method:=none'],
+     ["interpolation_method: 'none': this controller interpolates by splines"]),
+    (['-p', 'joint_trajectory_controller:constraints.joint1.goal:=-1.0'],
+     ['constraints.joint1.goal: -1.0: a tolerance is from 0 (not checked)']),
 ])
 def test_bad_startup_table_one_error_line_exit_1(ros_args, words):
     result = subprocess.run([executable('dh_sim_node'), '--ros-args', *ros_args],

@@ -9,24 +9,15 @@ from control_msgs.msg import JointTolerance, JointTrajectoryControllerState
 from dh_robot_sim import load_preset
 import numpy as np
 import pytest
-from ros_harness import Cdr, duration, FollowClient
+from ros_harness import Cdr, controller_parameters, duration, FollowClient, goal_of
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 pytestmark = pytest.mark.ros
 
 PUMA = load_preset('puma560')
+CONTROLLER = 'joint_trajectory_controller'
 Result = FollowJointTrajectory.Result
-
-
-def goal_of(names, points, **fields):
-    """Return a Goal of ``points``: (time s, positions, velocities, accelerations) each."""
-    goal = FollowJointTrajectory.Goal(**fields)
-    goal.trajectory.joint_names = list(names)
-    goal.trajectory.points = [
-        JointTrajectoryPoint(positions=list(p), velocities=list(v), accelerations=list(a),
-                             time_from_start=duration(t)) for t, p, v, a in points]
-    return goal
 
 
 class MoveItLike(FollowClient):
@@ -52,8 +43,13 @@ FOLLOWER = MoveItLike  # conftest's follower, the module's one client
 def moveit(follower):
     """Yield the MoveItLike client, with the node at home and its defaults put back."""
     client = follower
-    client.probe.reset(max_joint_velocity=0.0, allow_partial_joints_goal=False,
-                       goal_tolerance=0.01, path_tolerance=0.0, goal_time_tolerance=0.0)
+    client.probe.reset(max_joint_velocity=0.0)
+    assert all(result.successful for result in client.probe.set_parameters(
+        node_name=CONTROLLER, allow_partial_joints_goal=False,
+        allow_nonzero_velocity_at_trajectory_end=False, **{
+            'constraints.goal_time': 0.0, 'constraints.stopped_velocity_tolerance': 0.01},
+        **{f'constraints.{joint}.{kind}': 0.0 for joint in PUMA.joint_names
+           for kind in ('trajectory', 'goal')}))
     client.feedback.clear()
     client.states.clear()
     client.probe.send([], PUMA.home)
@@ -87,26 +83,56 @@ def test_a_goal_in_a_shuffled_order_with_velocities_and_accelerations_is_followe
     assert moveit.states and moveit.states[-1].joint_names == list(PUMA.joint_names)
 
 
-def test_a_single_point_is_a_goal_and_a_future_stamp_starts_then(moveit):
+def test_a_single_point_is_a_goal_and_a_future_stamp_moves_at_once_to_arrive_then(moveit):
+    # as JTC: from where the arm is when the goal comes, to the point at stamp + its time
     q = np.radians([0, -45, 45, 0, 30, 0])
     goal = goal_of(PUMA.joint_names, [(0.0, q, [], [])])
     now = moveit.node.get_clock().now().nanoseconds * 1e-9
     goal.trajectory.header.stamp = duration(now + 1.0)  # sec and nanosec alike
     handle = moveit.send(goal)
     moveit.probe.spin_for(0.5)
-    np.testing.assert_allclose(moveit.probe.states[-1].position, PUMA.home, atol=1e-12)
+    halfway = np.array(moveit.probe.states[-1].position)
+    assert np.all(np.abs(halfway - PUMA.home) > 0.05 * np.abs(q - PUMA.home) - 1e-12)
+    assert np.all(np.abs(halfway - PUMA.home) <= np.abs(q - PUMA.home) + 1e-12)
+    assert not np.allclose(halfway, q, atol=1e-3)
     status, result = moveit.result(handle)
     assert status == GoalStatus.STATUS_SUCCEEDED, result.error_string
     assert moveit.reaches(q)
+    assert moveit.node.get_clock().now().nanoseconds * 1e-9 >= now + 1.0
+
+
+def test_a_trajectory_stamped_so_that_it_ends_in_the_past_is_rejected(moveit, puma):
+    goal = goal_of(PUMA.joint_names, [(0.5, [0.1] * 6, [], [])])
+    now = moveit.node.get_clock().now().nanoseconds * 1e-9
+    goal.trajectory.header.stamp = duration(now - 2.0)
+    assert_rejected(moveit, puma, goal, 'it ends in the past')
+
+
+def assert_rejected(moveit, puma, goal, words):
+    """Assert that ``goal`` is rejected, the reason logged, and the robot still at home."""
+    moveit.probe.spin_for(1.05)  # the line of a rejection before it went out in this second
+    assert moveit.rejects(goal)
+    assert moveit.probe.spin_until(lambda: 'FollowJointTrajectory goal rejected' in
+                                   puma.stderr() and words in puma.stderr()), puma.stderr()[-800:]
+    np.testing.assert_allclose(moveit.probe.states[-1].position, PUMA.home, atol=1e-12)
 
 
 def test_a_goal_clamped_into_the_limits_misses_its_tolerance_by_the_clamp(moveit):
+    assert moveit.probe.set_parameters(node_name=CONTROLLER, **{
+        'constraints.joint2.goal': 0.01})[0].successful
     q = np.array(PUMA.home, dtype=float)
     q[1] = PUMA.upper[1] + 0.2  # joint2 beyond its upper limit
     status, result = moveit.run(goal_of(PUMA.joint_names, [(0.2, q, [], [])]))
     assert status == GoalStatus.STATUS_ABORTED
     assert result.error_code == Result.GOAL_TOLERANCE_VIOLATED
     assert 'joint2: position off by 0.2' in result.error_string
+
+
+def test_with_no_goal_constraint_a_clamped_goal_succeeds_as_jtcs_default_does(moveit):
+    q = np.array(PUMA.home, dtype=float)
+    q[1] = PUMA.upper[1] + 0.2
+    status, result = moveit.run(goal_of(PUMA.joint_names, [(0.2, q, [], [])]))
+    assert status == GoalStatus.STATUS_SUCCEEDED, result.error_string
 
 
 def test_a_robot_held_back_by_its_speed_limit_violates_the_path_tolerance(moveit):
@@ -131,7 +157,8 @@ def test_with_a_speed_limit_and_no_path_tolerance_the_goal_is_reached_late(movei
     q[0] += 0.5  # 0.5 s at the limit, asked for in 0.1 s
     status, result = moveit.run(goal_of(PUMA.joint_names, [(0.1, q, [], [])]))
     assert status == GoalStatus.STATUS_SUCCEEDED, result.error_string
-    assert moveit.probe.set_parameters(goal_time_tolerance=0.1)[0].successful
+    assert moveit.probe.set_parameters(node_name=CONTROLLER, **{'constraints.goal_time': 0.1,
+                                       'constraints.joint1.goal': 0.01})[0].successful
     status, result = moveit.run(goal_of(PUMA.joint_names, [(0.1, PUMA.home, [], [])]))
     assert result.error_code == Result.GOAL_TOLERANCE_VIOLATED
     assert 'after the last point: joint1' in result.error_string
@@ -184,22 +211,45 @@ def test_another_command_during_a_goal_aborts_it_naming_what_took_over(moveit, w
     assert 'took over' in result.error_string
 
 
-@pytest.mark.parametrize('names, points, code, words', [
-    (['joint1', 'jointX'], [(1.0, [0.0, 0.0], [], [])], Result.INVALID_JOINTS, 'jointX'),
-    (['joint1'], [(1.0, [0.0], [], [])], Result.INVALID_JOINTS, 'joint2, joint3'),
-    (list(PUMA.joint_names[:5]) + ['joint1'], [(1.0, [0.0] * 6, [], [])], Result.INVALID_JOINTS,
-     'named twice'),
-    (PUMA.joint_names, [(1.0, [0.0] * 5, [], [])], Result.INVALID_GOAL, '5 positions'),
-    (PUMA.joint_names, [(1.0, [math.nan] * 6, [], [])], Result.INVALID_GOAL, 'NaN'),
-    (PUMA.joint_names, [(1.0, [0.0] * 6, [], []), (0.5, [0.1] * 6, [], [])],
-     Result.INVALID_GOAL, 'not after point 0'),
-    (PUMA.joint_names, [], Result.INVALID_GOAL, 'no points'),
+@pytest.mark.parametrize('names, points, words', [
+    (['joint1', 'jointX'], [(1.0, [0.0, 0.0], [], [])], 'jointX'),
+    (['joint1'], [(1.0, [0.0], [], [])], 'joint2, joint3'),
+    (list(PUMA.joint_names[:5]) + ['joint1'], [(1.0, [0.0] * 6, [], [])], 'named twice'),
+    (PUMA.joint_names, [(1.0, [0.0] * 5, [], [])], '5 positions'),
+    (PUMA.joint_names, [(1.0, [math.nan] * 6, [], [])], 'NaN'),
+    (PUMA.joint_names, [(1.0, [0.0] * 6, [], []), (0.5, [0.1] * 6, [], [])], 'not after point 0'),
+    (PUMA.joint_names, [], 'no points'),
 ])
-def test_a_bad_goal_is_aborted_with_the_reason(moveit, names, points, code, words):
-    status, result = moveit.run(goal_of(names, points))
-    assert (status, result.error_code) == (GoalStatus.STATUS_ABORTED, code)
-    assert words in result.error_string
-    np.testing.assert_allclose(moveit.probe.states[-1].position, PUMA.home, atol=1e-12)
+def test_a_bad_goal_is_rejected_with_the_reason_logged(moveit, puma, names, points, words):
+    assert_rejected(moveit, puma, goal_of(names, points), words)
+
+
+def test_a_bad_goal_while_a_good_one_runs_is_rejected_and_the_good_one_goes_on(moveit, puma):
+    good = moveit.send(goal_of(PUMA.joint_names, [(1.0, [0.3] * 6, [], [])]))
+    moveit.probe.spin_for(0.2)
+    assert moveit.rejects(goal_of(['joint1', 'jointX'], [(1.0, [0.0, 0.0], [], [])]))
+    status, result = moveit.result(good)
+    assert status == GoalStatus.STATUS_SUCCEEDED, result.error_string
+    assert moveit.reaches([0.3] * 6)
+
+
+@pytest.mark.parametrize('velocities, effort, words', [
+    ([0.1] + [0.0] * 5, [], 'its last point has a velocity for joint1'),
+    ([], [1.0] * 6, 'effort given'),
+])
+def test_a_last_point_that_moves_or_an_effort_is_rejected_as_jtc_does(moveit, puma, velocities,
+                                                                      effort, words):
+    goal = goal_of(PUMA.joint_names, [(0.5, [0.1] * 6, velocities, [])])
+    goal.trajectory.points[-1].effort = effort
+    assert_rejected(moveit, puma, goal, words)
+
+
+def test_a_last_point_that_moves_is_taken_once_allowed(moveit):
+    assert moveit.probe.set_parameters(node_name=CONTROLLER, **{
+        'allow_nonzero_velocity_at_trajectory_end': True})[0].successful
+    goal = goal_of(PUMA.joint_names, [(0.5, [0.1] * 6, [0.1] + [0.0] * 5, [])])
+    status, result = moveit.run(goal)
+    assert status == GoalStatus.STATUS_SUCCEEDED, result.error_string
 
 
 @pytest.mark.parametrize('tolerance, words', [
@@ -207,14 +257,20 @@ def test_a_bad_goal_is_aborted_with_the_reason(moveit, names, points, code, word
     (JointTolerance(name='joint1', position=-2.0), 'or -1 (no check)'),
     (JointTolerance(name='jointX', position=0.1), "names 'jointX'"),
 ])
-def test_a_bad_tolerance_is_aborted_with_the_reason(moveit, tolerance, words):
-    goal = goal_of(PUMA.joint_names, [(0.2, PUMA.home, [], [])], path_tolerance=[tolerance])
+def test_a_bad_tolerance_is_replaced_by_the_defaults_with_a_warning(moveit, puma, tolerance,
+                                                                    words):
+    goal = goal_of(PUMA.joint_names, [(0.2, [0.1] * 6, [], [])], path_tolerance=[tolerance])
+    moveit.probe.spin_for(1.05)  # the line of the one before went out in this second
     status, result = moveit.run(goal)
-    assert result.error_code == Result.INVALID_GOAL and words in result.error_string
+    assert status == GoalStatus.STATUS_SUCCEEDED, result.error_string
+    assert moveit.probe.spin_until(lambda: 'FollowJointTrajectory tolerances ignored' in
+                                   puma.stderr() and words in puma.stderr())
+    assert "the controller's defaults are used" in puma.stderr()
 
 
 def test_a_partial_goal_is_taken_once_allowed_and_the_other_joints_hold(moveit):
-    assert moveit.probe.set_parameters(allow_partial_joints_goal=True)[0].successful
+    assert moveit.probe.set_parameters(node_name=CONTROLLER, allow_partial_joints_goal=True)[
+        0].successful
     status, result = moveit.run(goal_of(['joint3'], [(0.2, [0.5], [], [])]))
     assert status == GoalStatus.STATUS_SUCCEEDED, result.error_string
     expected = np.array(PUMA.home, dtype=float)
@@ -253,3 +309,35 @@ def test_bytes_that_do_not_unpack_are_refused_and_goals_and_trajectories_go_on(
         positions=[0.3], time_from_start=duration(0.2))]))
     assert moveit.probe.spin_until(lambda: moveit.probe.states[-1].position[3] == 0.3)
     assert 'Traceback' not in puma.stderr()
+
+
+def test_the_controllers_parameters_are_on_its_own_node_as_jtcs_are(moveit):
+    values = controller_parameters(moveit.probe)
+    assert values['joints'] == list(PUMA.joint_names)
+    assert values['command_interfaces'] == ['position']
+    assert values['state_interfaces'] == ['position', 'velocity']
+    assert values['action_monitor_rate'] == 20.0
+    assert values['constraints.stopped_velocity_tolerance'] == 0.01
+    assert {f'constraints.{j}.goal' for j in PUMA.joint_names} <= set(values)
+    dh_sim_node = controller_parameters(moveit.probe, node_name='dh_sim_node')
+    assert 'controller_name' in dh_sim_node and 'goal_tolerance' not in dh_sim_node
+    for name, value, words in (('joints', ['joint1'], 'read-only'),
+                               ('constraints.joint1.goal', -0.5, 'a tolerance is from 0'),
+                               ('action_monitor_rate', 50.0, 'read-only')):
+        result, = moveit.probe.set_parameters(node_name=CONTROLLER, **{name: value})
+        assert not result.successful and words in result.reason, result.reason
+
+
+def test_a_set_robot_gives_the_controller_its_joints_and_their_constraints(sim):
+    node, probe = sim(namespace='/other', preset='default')  # beside the module's Puma
+    controller = 'other/' + CONTROLLER
+    assert controller_parameters(probe, ['joints'], controller)['joints'] == [
+        'joint1', 'joint2', 'joint3']
+    assert probe.set_parameters(preset='ur5')[0].successful
+    assert probe.call('set').success
+    ur5 = load_preset('ur5')
+    assert 'joint1' not in ur5.joint_names
+    values = controller_parameters(probe, node_name=controller)
+    assert values['joints'] == list(ur5.joint_names)
+    assert {f'constraints.{j}.trajectory' for j in ur5.joint_names} <= set(values)
+    assert not any(name.startswith('constraints.joint1.') for name in values)

@@ -187,10 +187,13 @@ def _quiet_once_ended(unraisable):
     Report an error raised in a finalizer, unless it is rclpy's as the program ends.
 
     A Ctrl-C lands anywhere: an rclpy object it left half-built (a Task whose __init__ it
-    cut short, say) raises in its __del__ when it is collected.
+    cut short, say) raises in its __del__ when it is collected, and one that lands in the
+    callback by which importlib frees a module's lock is reported from there.
     """
-    rclpys = getattr(unraisable.object, '__module__', '') or ''
-    if not (rclpys.startswith('rclpy') and (ENDING.is_set() or not rclpy.ok())):
+    module = getattr(unraisable.object, '__module__', '') or ''
+    ours_to_quiet = module.startswith('rclpy') or (
+        module == 'importlib._bootstrap' and unraisable.exc_type is KeyboardInterrupt)
+    if not (ours_to_quiet and (ENDING.is_set() or not rclpy.ok())):
         sys.__unraisablehook__(unraisable)
 
 

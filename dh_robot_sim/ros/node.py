@@ -18,7 +18,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .collision_monitor import CollisionMonitor
 from .compat import guard_clock, quiet_publisher, quiet_subscription, take_queued
-from .controllers import Controllers
+from .controllers import Controllers, ControllersFile
 from .conversions import stamp_seconds
 from .helper import Handoff, Later
 from .lifecycle import init_or_report, run_node, shortened, ThrottledLog
@@ -80,12 +80,13 @@ class DhSimNode(Node):
         self._state = StatePublisher(self, self._frame_id)
         self._tf = TfPublisher(self, self.value('frame_prefix')) \
             if self.value('publish_tf') and tf_available() else None
-        self._trajectories = self._trajectory_server()
+        listed = ControllersFile()
+        controller = listed.trajectory_controller(self.value('controller_name'))
+        self._trajectories = self._trajectory_server(controller)
         # no trajectory controller without its action (control_msgs not installed)
         self._controllers = Controllers(
-            self, self._trajectories, self._state,
-            self.value('controller_name') if actions_available() else '',
-            self.value('sim_rate'))
+            self, self._trajectories, self._state, controller if actions_available() else '',
+            self.value('sim_rate'), listed, self.value('inactive_controllers'))
         self._description_pub = self.create_publisher(String, 'robot_description', LATCHED,
                                                       **quiet_publisher())
         self._markers = MarkerPublisher(self, self._frame_id, self.value('marker_rate'),
@@ -110,12 +111,11 @@ class DhSimNode(Node):
         self.get_logger().info(shortened(f'{robot!r}: {", ".join(robot.joint_names)}; commands '
                                          f'on {self._command_sub.topic_name}'))
 
-    def _trajectory_server(self):
-        """Return the TrajectoryServer: joint_trajectory, and JTC's topic and action."""
-        controller = self.value('controller_name')
+    def _trajectory_server(self, controller):
+        """Return the TrajectoryServer: joint_trajectory, and the topic and action of JTC."""
         topics = ['joint_trajectory'] + ([f'{controller}/joint_trajectory'] if controller else [])
         server = TrajectoryServer(self, topics, controller if actions_available() else '',
-                                  Handoff(self), self.value, self._warn)
+                                  Handoff(self), self._warn)
         missing = [(package, lost) for package, wanted, available, lost in (
             ('control_msgs', controller, actions_available(), 'no FollowJointTrajectory'),
             ('tf2_msgs', self.value('publish_tf'), tf_available(), 'no /tf'))

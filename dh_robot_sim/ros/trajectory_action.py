@@ -11,9 +11,11 @@ thread: a trajectory or goal is handed there to start, and a goal ends there, wh
 motion finds it done, out of tolerance, cancelled, or taken over. The helper then reports
 the outcome.
 
-Refusals (unknown, missing or repeated joints, sizes, NaN, times, bounds, tolerances) are
-goals accepted and at once aborted with INVALID_JOINTS or INVALID_GOAL and the reason in
-``error_string``: a goal callback can only say no, without a word.
+A goal that cannot be followed (unknown, missing or repeated joints, sizes, NaN, times,
+bounds, no points, effort, a last point that moves, an end in the past) is rejected in the
+goal callback, as joint_trajectory_controller rejects it, and the reason is logged; the
+goal running goes on. Tolerances that cannot be used are replaced by the controller's
+defaults, with a warning.
 """
 
 import threading
@@ -28,11 +30,13 @@ from trajectory_msgs.msg import JointTrajectory
 from .compat import quiet_publisher, quiet_subscription, take_queued
 from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count, unpacked
 from .helper import HelperThread
+from .parameter_server import ParameterServer
 from .qos import DEFAULT_DEPTH
+from .trajectory_controller_parameters import TrajectoryControllerParameters
 from ..concurrency import MAX_UNPACK_REST
 from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_VALUES, trajectory_size_problem,
                       TrajectoryRefused)
-from ..simulator import GoalSettings, prepare_goal
+from ..simulator import goal_start, prepare_goal
 from ..tolerances import ToleranceRefused, Verdict
 
 try:
@@ -81,20 +85,27 @@ class TrajectoryServer:
 
     ``node`` provides simulator (the Simulator), apply(outcome), now(), log and
     follow_trajectory_arrays(arrays, stamp, what); ``handoff`` runs work on its thread;
-    ``settings(name)`` gives a parameter; ``log(kind, detail)`` warns.
+    ``log(kind, detail)`` warns; ``parameters``: the controller's (None without one).
     """
 
-    def __init__(self, node, topics, controller_name, handoff, settings, log):
+    def __init__(self, node, topics, controller_name, handoff, log):
         self._node = node
         self._handoff = handoff
-        self._settings = settings
         self._log = log
         self._lock = threading.Lock()  # guards _goals, read by the helper
         self._goals = {}  # goal id bytes -> Goal, until reported
+        self._prepared = {}  # id(goal request) -> (the request, (PreparedGoal, start)), accepted
         self._pending = None  # the newest topic trajectory, unpacked, for the node's thread
         self._unpack_cost = 0.0  # s the last unpacking took, and when it ended (monotonic)
         self._unpacked_at = 0.0
-        self._helper = HelperThread(node, 'trajectories')
+        # the trajectory controller's own node, with its parameters, as in ros2_control
+        self._helper = HelperThread(node, 'trajectories', name=controller_name or None)
+        self.parameters = self._parameter_server = None
+        if controller_name:
+            self.parameters = TrajectoryControllerParameters(self._helper.node,
+                                                             node.robot.joint_names)
+            self._parameter_server = ParameterServer(self._helper.node, lambda text: log(
+                'parameter request refused', text))
         # False while the trajectory controller is not active: its goals are rejected and
         # its topic is not followed, as an inactive JTC does
         self.controller_active = True
@@ -121,7 +132,7 @@ class TrajectoryServer:
                 JointTrajectoryControllerState, f'{controller_name}/controller_state',
                 DEFAULT_DEPTH, **quiet_publisher())
             self._feedback_timer = self._helper.node.create_timer(
-                1.0 / settings('action_monitor_rate'), self._publish_feedback)
+                1.0 / self.parameters.value('action_monitor_rate'), self._publish_feedback)
 
     def start(self):
         """Start taking trajectories and goals, once the node has a robot to move."""
@@ -206,42 +217,48 @@ class TrajectoryServer:
 
     # ------------------------------------------------------------ helper thread
     def _goal(self, request):
-        """Accept a goal (a bad one is aborted with the reason), unless too many are open."""
+        """
+        Accept a goal that can be followed; reject a bad one, saying why, as JTC does.
+
+        It is unpacked, checked and built here (see _prepare); a rejected goal is freed at
+        once, and the one running goes on.
+        """
         if not self.controller_active:
-            self._log('FollowJointTrajectory goal rejected', 'the trajectory controller is not '
-                      'active')
-            return GoalResponse.REJECT
+            return self._reject('the trajectory controller is not active')
         with self._lock:
             open_goals = len(self._goals)
         if open_goals >= MAX_OPEN_GOALS:
-            self._log('FollowJointTrajectory goal rejected',
-                      f'{open_goals} goals are still being reported')
-            return GoalResponse.REJECT
+            return self._reject(f'{open_goals} goals are still being reported')
+        try:
+            prepared = self._prepare(request)
+        except (TrajectoryRefused, ToleranceRefused, ValueError) as refusal:
+            return self._reject(str(refusal))
+        with self._lock:
+            if len(self._prepared) >= MAX_OPEN_GOALS:  # accepted, then refused by rclpy
+                self._prepared.clear()
+            self._prepared[id(request)] = (request, prepared)
         return GoalResponse.ACCEPT
 
+    def _reject(self, reason):
+        self._log('FollowJointTrajectory goal rejected', reason)
+        return GoalResponse.REJECT
+
     def _accepted(self, handle):
-        """Take an accepted goal: unpack it here, start it on the node's thread."""
+        """Take an accepted goal, prepared in _goal: start it on the node's thread."""
         goal = Goal(handle)
         with self._lock:
             self._goals[bytes(handle.goal_id.uuid)] = goal
-        try:
-            request = handle.request
-            arrays, stamp, tolerances, goal_time = self._unpack(request)
-        except (TrajectoryRefused, ToleranceRefused) as refusal:
-            goal.end('abort', Result.INVALID_GOAL, str(refusal))
-            handle.execute()
-            return
-        goal.names = arrays[0]
-        try:  # built here, so that a goal at the caps costs the command path nothing
-            prepared = prepare_goal(self._node.simulator.robot, arrays, tolerances,
-                                    goal_time, self._goal_settings())
-        except (ValueError, ToleranceRefused) as refusal:
-            prepared = refusal
+            _, (prepared, start) = self._prepared.pop(id(handle.request))
+        goal.names = prepared.names
         handle.execute()
-        self._handoff.hand(lambda: self._start(goal, prepared, stamp))
+        self._handoff.hand(lambda: self._start(goal, prepared, start))
 
-    def _unpack(self, request):
-        """Return the goal's trajectory arrays, stamp and tolerances, or raise a refusal."""
+    def _prepare(self, request):
+        """
+        Return (PreparedGoal, start) of a goal; raise a refusal for one JTC would reject.
+
+        ``start``: s on the node's clock, None for "when it starts" (an unstamped goal).
+        """
         trajectory = request.trajectory
         problem = trajectory_size_problem(len(trajectory.points), len(trajectory.joint_names))
         if problem:
@@ -252,12 +269,19 @@ class TrajectoryServer:
             raise ToleranceRefused('component tolerances: the robot has no multi-DOF joints')
         if not trajectory.points:
             raise TrajectoryRefused('no points')
+        if any(len(point.effort) for point in trajectory.points):
+            raise TrajectoryRefused('effort given: the controller commands positions only')
         tolerances = [[(t.name, t.position, t.velocity) for t in given]
                       for given in (request.path_tolerance, request.goal_tolerance)]
         if len(tolerances[0]) + len(tolerances[1]) > 2 * MAX_TRAJECTORY_VALUES:
             raise ToleranceRefused('more tolerances than joints a trajectory may have')
-        return (trajectory_arrays(trajectory), trajectory.header.stamp, tolerances,
-                stamp_seconds(request.goal_time_tolerance))
+        names, times, *values = trajectory_arrays(trajectory)
+        stamp = stamp_seconds(trajectory.header.stamp)
+        start, times = goal_start(stamp, self._node.now(), times)
+        prepared = prepare_goal(self._node.simulator.robot, (names, times, *values),
+                                tolerances, stamp_seconds(request.goal_time_tolerance),
+                                self._goal_settings())
+        return prepared, start if stamp else None
 
     async def _execute(self, handle):
         """Wait for the node's thread to end the goal; report its outcome."""
@@ -303,15 +327,13 @@ class TrajectoryServer:
     # ------------------------------------------------------------ node thread
     def _goal_settings(self):
         """Return the GoalSettings a goal is prepared with: the controller's parameters."""
-        return GoalSettings(*(self._settings(name) for name in (
-            'allow_partial_joints_goal', 'path_tolerance', 'goal_tolerance',
-            'goal_time_tolerance')))
+        return self.parameters.goal_settings()
 
-    def _start(self, goal, prepared, stamp):
-        """Start following ``goal`` (node's thread); a refused one ends, the running goes on."""
+    def _start(self, goal, prepared, start):
+        """Start following ``goal`` (node's thread) at ``start`` (s), or now for None."""
         node = self._node
-        start = stamp_seconds(stamp) if stamp.sec or stamp.nanosec else node.now()
-        node.apply(node.simulator.start_goal(goal, prepared, start))
+        node.apply(node.simulator.start_goal(goal, prepared,
+                                             node.now() if start is None else start))
 
     def _cancel_on_node(self, goal):
         self._node.apply(self._node.simulator.cancel_goal(goal))
@@ -364,6 +386,8 @@ class TrajectoryServer:
         """Abort the running goal, stop the helper's thread, destroy the server."""
         self.report(self._node.simulator.end_goal('the node is shutting down').ended)
         stopped = self._helper.stop()
+        if self._parameter_server is not None:
+            stopped = self._parameter_server.destroy() and stopped
         if stopped and self._server is not None:
             self._server.destroy()
         return stopped

@@ -1,0 +1,135 @@
+"""A ros2_controllers.yaml, unchanged, configures a dh_sim_node's controllers (over DDS)."""
+
+import textwrap
+
+from control_msgs.action import FollowJointTrajectory
+from controller_manager_msgs.srv import ListControllers, SwitchController
+from dh_robot_sim import load_preset
+import numpy as np
+import pytest
+from rclpy.action import ActionClient
+from ros_harness import controller_parameters, FollowClient, goal_of, Simulator
+from std_msgs.msg import Float64MultiArray
+
+pytestmark = pytest.mark.ros
+
+PUMA = load_preset('puma560')
+JOINTS = ', '.join(PUMA.joint_names)
+# as a MoveIt config writes one: types under controller_manager, a gripper this simulator
+# has no type for, a forward controller over the arm's joints, after the arm's controller
+CONTROLLERS_YAML = textwrap.dedent(f"""\
+    controller_manager:
+      ros__parameters:
+        update_rate: 100
+        arm_controller:
+          type: joint_trajectory_controller/JointTrajectoryController
+        joint_state_broadcaster:
+          type: joint_state_broadcaster/JointStateBroadcaster
+        hand_controller:
+          type: position_controllers/GripperActionController
+        forward_position_controller:
+          type: forward_command_controller/ForwardCommandController
+    arm_controller:
+      ros__parameters:
+        joints: [{JOINTS}]
+        command_interfaces: [position]
+        state_interfaces: [position, velocity]
+        allow_nonzero_velocity_at_trajectory_end: true
+        action_monitor_rate: 20
+    hand_controller:
+      ros__parameters:
+        joint: hand_joint
+    forward_position_controller:
+      ros__parameters:
+        joints: [{JOINTS}]
+        interface_name: position
+    """)
+
+
+@pytest.fixture(scope='module')
+def cell(tmp_path_factory):
+    path = tmp_path_factory.mktemp('config') / 'ros2_controllers.yaml'
+    path.write_text(CONTROLLERS_YAML)
+    simulator = Simulator('-p', 'preset:=puma560', '--params-file', str(path))
+    yield simulator
+    code, err = simulator.stop()
+    assert code == 0 and 'Traceback' not in err, err[-3000:]
+
+
+@pytest.fixture
+def client(cell, context):
+    client = FollowClient(context, name='arm_client')
+    client.probe.wait_for_subscriber(timeout=20.0)
+    yield client
+    client.close()
+
+
+def call(probe, kind, service, **fields):
+    client = probe.node.create_client(kind, f'controller_manager/{service}')
+    assert probe.spin_until(client.service_is_ready, 20.0), service
+    future = client.call_async(kind.Request(**fields))
+    assert probe.spin_until(future.done, 10.0), service
+    probe.node.destroy_client(client)
+    return future.result()
+
+
+def states(probe):
+    return {c.name: (c.type, c.state) for c in
+            call(probe, ListControllers, 'list_controllers').controller}
+
+
+def test_the_files_controllers_are_loaded_in_its_order_and_the_later_claimant_waits(cell,
+                                                                                    client):
+    listed = states(client.probe)
+    assert list(listed) == ['arm_controller', 'joint_state_broadcaster',
+                            'forward_position_controller']
+    assert listed['arm_controller'] == (
+        'joint_trajectory_controller/JointTrajectoryController', 'active')
+    assert listed['joint_state_broadcaster'][1] == 'active'
+    assert listed['forward_position_controller'][1] == 'inactive'
+    err = cell.stderr()
+    hand = [line for line in err.splitlines() if 'hand_controller' in line]
+    assert len(hand) == 1 and 'position_controllers/GripperActionController' in hand[0]
+    waits = [line for line in err.splitlines() if 'forward_position_controller' in line]
+    assert len(waits) == 1 and "claimed by 'arm_controller'" in waits[0], err
+
+
+def test_the_trajectory_controller_takes_the_files_name_and_parameters(cell, client):
+    values = controller_parameters(client.probe, node_name='arm_controller')
+    assert values['allow_nonzero_velocity_at_trajectory_end'] is True
+    assert values['action_monitor_rate'] == 20.0
+    arm = ActionClient(client.node, FollowJointTrajectory,
+                       'arm_controller/follow_joint_trajectory')
+    assert client.probe.spin_until(arm.server_is_ready, 20.0)
+    future = arm.send_goal_async(goal_of(PUMA.joint_names, [(0.3, [0.2] * 6, [0.1] * 6, [])]))
+    assert client.probe.spin_until(future.done, 10.0) and future.result().accepted
+    arm.destroy()
+
+
+def test_a_forward_controller_switched_in_moves_the_arm_and_refuses_a_wrong_length(cell,
+                                                                                   client):
+    probe = client.probe
+    answer = call(probe, SwitchController, 'switch_controller',
+                  activate_controllers=['forward_position_controller'],
+                  deactivate_controllers=['arm_controller'],
+                  strictness=SwitchController.Request.STRICT)
+    assert answer.ok
+    publisher = probe.node.create_publisher(Float64MultiArray,
+                                            'forward_position_controller/commands', 10)
+    target = [0.1, -0.2, 0.3, 0.0, 0.5, -0.1]
+    probe.states.clear()
+    assert probe.spin_until(lambda: publisher.publish(Float64MultiArray(data=target)) or (
+        probe.states and np.allclose(probe.states[-1].position, target, atol=1e-12)), 10.0)
+    publisher.publish(Float64MultiArray(data=[0.0] * 5))
+    assert probe.spin_until(lambda: 'forward_position_controller/commands refused: 5 values '
+                            'for 6 joints' in cell.stderr())
+    publisher.publish(Float64MultiArray(data=[float('nan')] + [0.0] * 5))
+    probe.spin_for(0.5)
+    assert np.allclose(probe.states[-1].position, target, atol=1e-12)
+    assert call(probe, SwitchController, 'switch_controller',
+                activate_controllers=['arm_controller'],
+                deactivate_controllers=['forward_position_controller'],
+                strictness=SwitchController.Request.STRICT).ok
+    publisher.publish(Float64MultiArray(data=[0.0] * 6))  # inactive: ignored
+    probe.spin_for(0.5)
+    assert np.allclose(probe.states[-1].position, target, atol=1e-12)
