@@ -1,7 +1,7 @@
 """
 Inverse kinematics of dh_robot_sim beside Corke's Robotics Toolbox ``ikine_LM``, same run.
 
-    python bench/ik.py [targets per robot]
+    python bench/ik.py [targets per robot] [configurations per arm for completeness]
     PYTHONPATH=. /path/to/rtb-venv/bin/python bench/ik.py     # with the toolbox's figures
 
 Random reachable poses (fk of configurations uniform inside the limits) of the Puma 560,
@@ -11,6 +11,13 @@ pose is exact: position and orientation errors below 1e-9 ("success" is each sol
 verdict; the toolbox's default tolerance is 1e-6). Times are per solve: ours is an
 IkSolver per robot, its table of IK starts sampled once before the robot's first timed solve
 (as the node samples it when it installs a robot), so no time includes it.
+
+Then the closed form (ik_closed_form), on the arms it covers: ``ik_all`` (every solution
+inside the limits, as an N x 6 array) and ``ik`` from a first guess (the nearest solution)
+beside today's search (``IkSolver.solve`` without a guess), ``ikine_LM`` and, for the Puma
+560, ``ikine_a`` over its eight configurations, all in the same run; then completeness:
+for random configurations q of each covered preset (10,000 by default), how many
+``ik_all(fk(q))`` holds to 1e-9 up to whole turns, and the worst pose error of any solution.
 """
 
 import math
@@ -20,6 +27,7 @@ import time
 
 from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.ik import IkSolver
+from dh_robot_sim.ik_closed_form import closed_form
 import numpy as np
 
 EXACT = 1e-9
@@ -124,5 +132,89 @@ def main():
         print(' | '.join(line))
 
 
+COVERED = ('puma560', 'puma560_modified', 'stanford', 'example3', 'ur3e', 'ur5e', 'ur10e',
+           'ur16e', 'ur3', 'ur5', 'ur10')
+
+
+def _median_us(function, targets, repeat=3):
+    """Return the median over ``targets`` of the best of ``repeat`` calls (us)."""
+    times = []
+    for target in targets:
+        best = math.inf
+        for _ in range(repeat):
+            start = time.perf_counter()
+            function(target)
+            best = min(best, time.perf_counter() - start)
+        times.append(best)
+    return statistics.median(times) * 1e6
+
+
+def closed_form_speed(count, rtb):
+    """Print the closed form's times beside today's ik and the toolbox's, per arm."""
+    print(f'closed form: {count} random reachable poses per arm, median of the best of 3 (us)')
+    rng = np.random.default_rng(33)
+    for name in ('puma560', 'stanford', 'ur5e'):
+        robot = load_preset(name)
+        closed_form(robot)
+        solver = IkSolver(robot)
+        solver.prepare()
+        qs = rng.uniform(robot.lower, robot.upper, (count, 6))
+        targets = [robot.fk(q) for q in qs]
+        guesses = {id(t): q + 0.05 for t, q in zip(targets, qs)}
+        figures = {'ik_all': _median_us(lambda t: robot.ik_all(t).q, targets),
+                   'ik(q0)': _median_us(lambda t: solver.solve(t, q0=guesses[id(t)]), targets),
+                   'search': _median_us(solver.solve, targets, repeat=1)}
+        if rtb is not None and name != 'stanford':
+            from spatialmath import SE3
+            twin = toolbox_twin(robot, rtb)
+            figures['ikine_LM'] = _median_us(
+                lambda t: twin.ikine_LM(SE3(t, check=False), joint_limits=True), targets,
+                repeat=1)
+        if rtb is not None and name == 'puma560':
+            puma = rtb.models.DH.Puma560()
+            height = puma.links[0].d
+            configs = ('lun', 'luf', 'ldn', 'ldf', 'run', 'ruf', 'rdn', 'rdf')
+
+            def analytic(t):
+                shifted = t.copy()
+                shifted[2, 3] += height
+                for config in configs:
+                    puma.ikine_a(shifted, config=config)
+            figures['ikine_a x8'] = _median_us(analytic, targets, repeat=1)
+        line = ', '.join(f'{k} {v:.1f}' for k, v in figures.items())
+        ratios = ', '.join(f'{k} / ik_all {v / figures["ik_all"]:.1f}x'
+                           for k, v in figures.items() if k not in ('ik_all', 'ik(q0)'))
+        print(f'{name:>10}: {line} | {ratios}')
+
+
+def completeness(count):
+    """Print, per covered preset, how many of ``count`` configurations ik_all finds again."""
+    print(f'completeness: {count} random configurations per arm, found to 1e-9 up to whole '
+          'turns; worst pose error of any solution')
+    for name in COVERED:
+        robot = load_preset(name)
+        qs = np.random.default_rng(10).uniform(robot.lower, robot.upper, (count, 6))
+        found, worst, rows = 0, 0.0, 0
+        for q, target in zip(qs, robot.fk_batch(qs)):
+            solutions = robot.ik_all(target)
+            gaps = np.where(robot.is_revolute,
+                            np.mod(solutions.q - q + math.pi, 2 * math.pi) - math.pi,
+                            solutions.q - q)
+            found += bool(len(solutions)) and np.abs(gaps).max(axis=1).min() <= 1e-9
+            reached = robot.fk_batch(solutions.q)
+            rows += len(solutions)
+            if len(solutions):
+                worst = max(worst, float(np.abs(reached[:, :3, 3] - target[:3, 3]).max()),
+                            float(np.abs(reached[:, :3, :3] - target[:3, :3]).max()))
+        print(f'{name:>17}: {found}/{count} found, worst error {worst:.1e}, '
+              f'{rows / count:.1f} solutions a pose inside the limits')
+
+
 if __name__ == '__main__':
     main()
+    try:
+        import roboticstoolbox
+    except ImportError:
+        roboticstoolbox = None
+    closed_form_speed(int(sys.argv[1]) if len(sys.argv) > 1 else 200, roboticstoolbox)
+    completeness(int(sys.argv[2]) if len(sys.argv) > 2 else 10_000)

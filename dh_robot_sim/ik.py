@@ -8,6 +8,10 @@ damping grows (towards gradient descent). Every step is projected into the limit
 revolute joint first by a whole turn when that brings it inside. When an attempt stalls,
 the next starts from a configuration drawn uniformly inside the limits.
 
+Where the table admits a closed form (ik_closed_form: a spherical wrist, or three parallel
+axes) and a first guess is given, the answer is instead the exact solution nearest that
+guess, so that a moving target keeps its branch; the search answers otherwise.
+
 The Robot is the model and an IkSolver its data, as Pinocchio splits ``model`` and
 ``model.createData()``: the solver owns what the search keeps between calls (a StartTable of
 configurations whose poses are known), so the Robot stays immutable. Never imports rclpy.
@@ -22,6 +26,7 @@ import weakref
 
 import numpy as np
 
+from .ik_closed_form import closed_form, solutions_for, target_rows
 from .kinematics import is_rigid_transform, rotation_vector
 
 TOLERANCE = 1e-11
@@ -338,6 +343,40 @@ def solve_ik(robot, target, q0=None, position_only=None, tolerance=TOLERANCE,
     return search.result(found or refused or best, attempts)
 
 
+def _closed_form_result(robot, target, q0, tolerance, accept):
+    """
+    Return the IKResult of the closed-form solution nearest ``q0`` (rad / m), or None.
+
+    None (search instead) when the robot has no closed form, or the pose no solution
+    inside the limits. Nearest: the least sum of squared joint differences, whole turns
+    told apart. ``q0`` itself is the answer when it is a solution to 1e-9; a solution
+    ``accept`` refuses gives way to the next nearest, and the nearest is the answer when
+    it refuses them all (every solution is known: no search finds another).
+    """
+    solver = closed_form(robot)
+    if solver is None:
+        return None
+    rows = target_rows(target, 'ik')
+    found = solutions_for(solver, rows)
+    if not len(found):
+        return None
+    q0 = robot.clamp(q0)
+    gaps = found.q - q0
+    distances = np.einsum('ij,ij->i', gaps, gaps)
+    order = np.argsort(distances, kind='stable')
+    candidates = [found.q[k] for k in order]
+    if distances[order[0]] <= 1e-18:
+        candidates[0] = q0
+    chosen = next((q for q in candidates if accept is None or accept(q)), candidates[0])
+    reached = robot.fk(chosen)
+    position_error = float(np.linalg.norm(reached[:3, 3] - np.asarray(target)[:3, 3]))
+    orientation_error = float(np.linalg.norm(rotation_vector(
+        np.asarray(target, dtype=float)[:3, :3] @ reached[:3, :3].T)))
+    if position_error > tolerance or orientation_error > tolerance:
+        return None
+    return IKResult(chosen.copy(), True, position_error, orientation_error, 0, 1)
+
+
 class IkSolver:
     """
     The inverse kinematics of one robot, and the table of start configurations it keeps.
@@ -375,14 +414,23 @@ class IkSolver:
         """
         Return an IKResult: a configuration inside the limits whose tool pose is ``target``.
 
-        ``target``: a 4x4 world <- tool pose (m); ``q0``: the first guess (rad / m); after
-        it (or without it) the search starts from the table's configurations whose poses
-        are nearest the target; ``position_only`` (default: fewer than six joints) matches
-        the position alone. ``options``: tolerance, max_iterations, restarts, rng,
-        time_budget and accept, as solve_ik takes them. Never raises for an unreachable
-        target: the result then has success False and the best configuration found.
-        ValueError for a target that is not a rigid transform.
+        ``target``: a 4x4 world <- tool pose (m); ``q0``: the first guess (rad / m). With a
+        q0, a robot whose table admits a closed form and the whole pose asked, the answer
+        is its solution nearest q0 (iterations 0, attempts 1; ``accept`` still chooses);
+        otherwise, or when the closed form has no solution inside the limits, the search
+        starts from q0, then from the table's configurations whose poses are nearest the
+        target. ``position_only`` (default: fewer than six joints) matches the position
+        alone. ``options``: tolerance, max_iterations, restarts, rng, time_budget and
+        accept, as solve_ik takes them. Never raises for an unreachable target: the result
+        then has success False and the best configuration found. ValueError for a target
+        that is not a rigid transform.
         """
+        if q0 is not None and not position_only and self._robot.dof == 6:
+            result = _closed_form_result(self._robot, target, q0,
+                                         options.get('tolerance', TOLERANCE),
+                                         options.get('accept'))
+            if result is not None:
+                return result
         return solve_ik(self._robot, target, q0, position_only, starts=self.prepare(),
                         **options)
 

@@ -20,6 +20,7 @@ from types import MappingProxyType
 import numpy as np
 
 from .ik import IkSolver, shared_start_table
+from .ik_closed_form import solve_all
 from .kinematics import CONVENTIONS, is_rigid_transform, MODIFIED, STANDARD
 
 REVOLUTE = 'revolute'
@@ -465,10 +466,26 @@ class Robot:
         As ik.IkSolver(robot).solve (see it for the arguments), for a caller that solves
         now and then: the start table is sampled at the first call and shared by every
         later one for this robot (ik.shared_start_table), kept beside the robot, not in
-        it. A caller that solves for one robot again and again owns an IkSolver.
+        it. A caller that solves for one robot again and again owns an IkSolver. With q0
+        and a closed form (see ik_all), the answer is the exact solution nearest q0.
         """
         return IkSolver(self, shared_start_table(self)).solve(target, q0, position_only,
                                                               **options)
+
+    def ik_all(self, target):
+        """
+        Return every configuration inside the limits whose tool pose is ``target``, or None.
+
+        ``target``: a 4x4 world <- tool pose (m). An ik_closed_form.Solutions: its ``q``
+        is N x 6 (rad / m), each row with its Branch (shoulder left / right, elbow up /
+        down, wrist flip / noflip, and what is degenerate at a singular pose); another
+        turn of 2 pi of a revolute joint that fits the limits is a row of its own. Empty
+        for a pose out of reach, with ``distance`` (m) and ``reason``. None when the table
+        admits no closed form: six joints, a spherical wrist (Puma 560, Stanford arm) or
+        three parallel axes (the UR arms), recognised from the table once per robot.
+        ValueError, with the reason, for a target that is not a finite rigid transform.
+        """
+        return solve_all(self, target)
 
     def _as_configurations(self, configurations):
         """Return ``configurations`` as an N x dof float array, or raise ValueError."""

@@ -75,3 +75,40 @@ def test_an_offset_robot_shows_its_offsets_and_takes_the_makers_joint_values():
     assert result.returncode == 0, result.stderr
     assert 'joint_offset = [0 deg, 180 deg, 180 deg' in result.stdout
     assert 'P = ( 0.000000, -0.024600,  1.187300)' in result.stdout  # Kinova's zero pose
+
+
+def test_ik_prints_every_solution_with_its_branch():
+    # the pose of the seed's configuration, (-60, 30, -10, -20, 90, -180) deg, as its 4x4
+    result = run('--preset', 'puma560', '--deg', '-60', '30', '-10', '-20', '90', '-180')
+    rows = [line.split() for line in result.stdout.splitlines()[3:7]]
+    result = run('--preset', 'puma560', '--ik', *[v for row in rows for v in row])
+    assert result.returncode == 0, result.stderr
+    assert 'closed form (spherical wrist): 8 solutions, 4 inside the limits' in result.stdout
+    seed = [-60, 30, -10, -20, 90, -180]
+    # T printed to 6 decimals: the solutions match the seed's degrees to 1e-3
+    found = [line for line in result.stdout.splitlines()[3:]
+             if max(abs(float(v.strip(' ,')) - w)
+                    for v, w in zip(line.split('[')[1].split('deg')[:6], seed)) < 1e-3]
+    assert len(found) == 1 and ' rdf ' in found[0] and found[0].endswith('right, down, flip')
+
+
+def test_ik_of_a_pose_out_of_reach_says_why_and_exits_1():
+    result = run('--preset', 'ur5e', '--ik', '2', '0', '0', '0', '0', '0')
+    assert result.returncode == 1, result.stderr
+    assert 'no solution: out of reach' in result.stdout
+
+
+@pytest.mark.parametrize('args, words', [
+    (['--preset', 'scara', '--ik', '0.3', '0', '0', '0', '0', '0'],
+     'scara has no closed-form inverse kinematics'),
+    (['--preset', 'puma560', '--ik', '1', '2', '3'], 'takes X Y Z R P Y (6 numbers)'),
+    (['--preset', 'puma560', '--ik', 'nan', '0', '0', '0', '0', '0'], 'must be finite'),
+    (['--preset', 'puma560', '--ik', *['2'] * 16], 'not a finite 4x4 rigid transform'),
+    (['--preset', 'puma560', '--deg', '0', '0', '0', '0', '0', '0', '--ik', *['0'] * 6],
+     '--ik takes no joint values'),
+])
+def test_ik_bad_input_is_one_line_and_exit_2(args, words):
+    result = run(*args)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and words in lines[0], result.stderr
