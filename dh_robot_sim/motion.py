@@ -220,6 +220,47 @@ class Trajectory:
         return quintic_hermite(s, h, p0, v0, a0, p1, v1, self.accelerations[k])
 
 
+    def _segment(self, elapsed, start):
+        """Return (k, t0, h, p0, v0, a0, p1, v1, a1): the segment ending at point k."""
+        width = len(self.joints)
+        k = int(np.searchsorted(self.times, elapsed, side='right'))
+        t0 = self.times[k - 1] if k else 0.0
+        p0 = self.positions[k - 1] if k else np.asarray(start, dtype=float)
+        zero = np.zeros(width)
+        velocities, accelerations = self.velocities, self.accelerations
+        v0 = velocities[k - 1] if velocities is not None and k else zero
+        a0 = accelerations[k - 1] if accelerations is not None and k else zero
+        return (k, t0, self.times[k] - t0, p0, v0, a0, self.positions[k],
+                zero if velocities is None else velocities[k],
+                zero if accelerations is None else accelerations[k])
+
+    def acceleration(self, elapsed, start):
+        """
+        Return the accelerations (len(joints),) at ``elapsed`` s, as ``sample`` interpolates.
+
+        Linear segments and the holds before the start and after the last point: zero; a
+        cubic or quintic segment: its second derivative (rad/s^2 or m/s^2).
+        """
+        width = len(self.joints)
+        if elapsed >= self.times[-1] or elapsed < 0.0 or self.velocities is None:
+            return np.zeros(width)
+        _, t0, h, p0, v0, a0, p1, v1, a1 = self._segment(elapsed, start)
+        s = (elapsed - t0) / h
+        if self.accelerations is None:
+            return ((12 * s - 6) * (p0 - p1) + (6 * s - 4) * h * v0
+                    + (6 * s - 2) * h * v1) / (h * h)
+        s2, s3 = s * s, s * s * s
+        return ((-60 * s + 180 * s2 - 120 * s3) * (p0 - p1)
+                + (-36 * s + 96 * s2 - 60 * s3) * h * v0
+                + (-24 * s + 84 * s2 - 60 * s3) * h * v1
+                + 0.5 * (2 - 18 * s + 36 * s2 - 20 * s3) * h * h * a0
+                + 0.5 * (6 * s - 24 * s2 + 20 * s3) * h * h * a1) / (h * h)
+
+    def point_index(self, elapsed):
+        """Return the index of the point being followed at ``elapsed`` s: the next one due."""
+        return min(int(np.searchsorted(self.times, elapsed, side='right')), len(self.times) - 1)
+
+
 def cubic_hermite(s, h, p0, v0, p1, v1):
     """
     Return the position and velocity at fraction ``s`` of a segment ``h`` s long.

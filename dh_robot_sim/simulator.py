@@ -37,7 +37,9 @@ class Sample(NamedTuple):
     """
     A trajectory being followed, at one step: the joints it moves (indices), and per joint.
 
-    desired positions and velocities, actual positions and velocities (rad or m, and per s).
+    desired positions and velocities, actual positions and velocities (rad or m, and per
+    s), desired accelerations (per s^2); ``time_from_start``: s since the trajectory's
+    start; ``index``: the point being followed.
     """
 
     joints: np.ndarray
@@ -45,6 +47,9 @@ class Sample(NamedTuple):
     desired_velocity: np.ndarray
     actual: np.ndarray
     actual_velocity: np.ndarray
+    desired_acceleration: Optional[np.ndarray] = None
+    time_from_start: float = 0.0
+    index: int = 0
 
 
 def sample_along(trajectory, elapsed, start_values, q, last_q, period):
@@ -60,7 +65,9 @@ def sample_along(trajectory, elapsed, start_values, q, last_q, period):
     moved_since = last_q is not None and len(last_q) == len(q) and period > 0
     actual_velocity = (actual - last_q[joints]) / period if moved_since \
         else np.zeros(len(joints))
-    return Sample(joints, desired, desired_velocity, actual, actual_velocity)
+    return Sample(joints, desired, desired_velocity, actual, actual_velocity,
+                  trajectory.acceleration(elapsed, start_values), float(elapsed),
+                  trajectory.point_index(elapsed))
 
 
 @dataclass
@@ -479,7 +486,7 @@ class Simulator:
         elapsed = now - start
         last, self._last_q = self._last_q, self.q.copy()
         outcome.sample = sample_along(trajectory, elapsed, start_values, self.q, last, period)
-        joints, desired, desired_velocity, actual, actual_velocity = outcome.sample
+        joints, desired, desired_velocity, actual, actual_velocity = outcome.sample[:5]
         if goal is None:
             return
         outcome.feedback = (goal.token, outcome.sample)

@@ -392,6 +392,33 @@ def test_a_trajectory_with_accelerations_is_quintic_and_passes_its_points():
                                    atol=1e-5)
 
 
+@settings(max_examples=100, deadline=None)
+@given(st.floats(0.05, 10.0), st.lists(segment_values, min_size=6, max_size=6),
+       st.floats(0.02, 0.98), st.booleans())
+def test_the_acceleration_is_scipys_second_derivative_of_each_segment(h, ends, s, quintic):
+    from scipy.interpolate import BPoly
+    p0, v0, a0, p1, v1, a1 = ends
+    accelerations = [[0.0], [a1]] if quintic else None
+    trajectory = Trajectory(puma(), ['joint1'], [1.0, 1.0 + h], [[p0 * 0.01], [p1 * 0.01]],
+                            [[v0 * 0.01], [v1 * 0.01]], accelerations)
+    derivatives = [[p0 * 0.01, v0 * 0.01] + ([0.0] if quintic else []),
+                   [p1 * 0.01, v1 * 0.01] + ([a1] if quintic else [])]
+    oracle = BPoly.from_derivatives([1.0, 1.0 + h], derivatives)
+    t = 1.0 + s * h
+    expected = float(oracle(t, 2))
+    assert trajectory.acceleration(t, [0.0])[0] == pytest.approx(expected, rel=1e-7,
+                                                                 abs=1e-7)
+    assert trajectory.point_index(t) == 1
+    assert trajectory.acceleration(1.0 + h, [0.0])[0] == 0.0  # after the last point: at rest
+
+
+def test_a_linear_trajectory_has_no_acceleration_and_indexes_its_points():
+    trajectory = Trajectory(puma(), ['joint1'], [1.0, 2.0], [[0.5], [1.0]], [[], []])
+    assert trajectory.acceleration(1.5, [0.0])[0] == 0.0
+    assert [trajectory.point_index(t) for t in (0.0, 0.99, 1.0, 1.5, 2.0, 5.0)] == [
+        0, 0, 1, 1, 1, 1]
+
+
 @pytest.mark.parametrize('accelerations, words', [
     ([[0.0], [0.0, 1.0]], 'point 1: 2 accelerations for 1 joints'),
     ([[1.0], [float('nan')]], 'NaN or infinite'),

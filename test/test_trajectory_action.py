@@ -7,6 +7,7 @@ from action_msgs.msg import GoalStatus
 from control_msgs.action import FollowJointTrajectory
 from control_msgs.msg import JointTolerance, JointTrajectoryControllerState
 from dh_robot_sim import load_preset
+from dh_robot_sim.ros.conversions import stamp_seconds
 import numpy as np
 import pytest
 from ros_harness import Cdr, controller_parameters, duration, FollowClient, goal_of
@@ -75,12 +76,36 @@ def test_a_goal_in_a_shuffled_order_with_velocities_and_accelerations_is_followe
     assert (status, result.error_code) == (GoalStatus.STATUS_SUCCEEDED, Result.SUCCESSFUL), \
         result.error_string
     assert moveit.reaches(q2)
-    # feedback in the goal's order; with no speed limit the robot is where it is wanted
-    assert moveit.feedback and all(f.joint_names == names for f in moveit.feedback)
+    # feedback of every controller joint in its order, as JTC sends it; with no speed limit
+    # the robot is where it is wanted
+    assert moveit.feedback and all(f.joint_names == list(PUMA.joint_names)
+                                   for f in moveit.feedback)
     errors = np.array([f.error.positions for f in moveit.feedback])
     assert np.abs(errors).max() == 0.0
     assert len(moveit.feedback) >= 10  # 20 Hz over 1.5 s, on a loaded machine
+    since = [stamp_seconds(f.desired.time_from_start) for f in moveit.feedback]
+    assert since == sorted(since) and 0.0 <= since[0] and since[-1] <= 1.5 + 1e-9
+    # the quintic's second derivative: the acceleration halfway along the second segment
+    halfway = min(moveit.feedback, key=lambda f: abs(
+        stamp_seconds(f.desired.time_from_start) - 1.0))
+    t = stamp_seconds(halfway.desired.time_from_start)
+    expected = quintic_acceleration(t - 0.5, 1.0, q1, q2 - q1, q2)
+    np.testing.assert_allclose(halfway.desired.accelerations, expected, rtol=0.0, atol=1e-6)
+    if hasattr(halfway, 'index'):  # Kilted's: the point being followed
+        assert halfway.index == 1
     assert moveit.states and moveit.states[-1].joint_names == list(PUMA.joint_names)
+
+
+def quintic_acceleration(t, h, p0, v0, p1):
+    """Return the acceleration at ``t`` of the quintic from (p0, v0, 0) to (p1, 0, 0) in h s."""
+    # the quintic through those ends, solved for its coefficients, differentiated twice
+    powers = np.array([[1.0, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, 0, 2, 0, 0, 0],
+                       [1, h, h ** 2, h ** 3, h ** 4, h ** 5],
+                       [0, 1, 2 * h, 3 * h ** 2, 4 * h ** 3, 5 * h ** 4],
+                       [0, 0, 2, 6 * h, 12 * h ** 2, 20 * h ** 3]])
+    ends = np.array([p0, v0, np.zeros_like(p0), p1, np.zeros_like(p0), np.zeros_like(p0)])
+    c = np.linalg.solve(powers, ends)
+    return 2 * c[2] + 6 * c[3] * t + 12 * c[4] * t ** 2 + 20 * c[5] * t ** 3
 
 
 def test_a_single_point_is_a_goal_and_a_future_stamp_moves_at_once_to_arrive_then(moveit):
@@ -341,3 +366,12 @@ def test_a_set_robot_gives_the_controller_its_joints_and_their_constraints(sim):
     assert values['joints'] == list(ur5.joint_names)
     assert {f'constraints.{j}.trajectory' for j in ur5.joint_names} <= set(values)
     assert not any(name.startswith('constraints.joint1.') for name in values)
+
+
+def test_controller_state_goes_out_at_the_update_rate_at_rest_too(moveit):
+    moveit.states.clear()
+    moveit.probe.spin_for(1.0)
+    assert len(moveit.states) >= 50  # 100 Hz (sim_rate), on a loaded machine
+    last = moveit.states[-1]
+    np.testing.assert_array_equal(last.reference.positions, PUMA.home)
+    np.testing.assert_array_equal(last.error.positions, [0.0] * PUMA.dof)

@@ -76,6 +76,7 @@ class Controllers:
             return
         self.manager_node = ControllerManagerNode(node, self._settings_of, self._switched,
                                                   update_rate)
+        trajectories.publish_state_at(self.manager_node.update_rate)
         defaults = ([(controller_name, JOINT_TRAJECTORY)] if controller_name else []) + [
             (BROADCASTER_NAME, JOINT_STATE_BROADCASTER)]
         for name, controller_type in listed.listed or defaults:

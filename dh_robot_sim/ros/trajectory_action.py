@@ -21,6 +21,7 @@ defaults, with a warning.
 import threading
 import time
 
+from builtin_interfaces.msg import Duration
 import numpy as np
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -36,7 +37,7 @@ from .trajectory_controller_parameters import TrajectoryControllerParameters
 from ..concurrency import MAX_UNPACK_REST
 from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_VALUES, trajectory_size_problem,
                       TrajectoryRefused)
-from ..simulator import goal_start, prepare_goal
+from ..simulator import goal_start, prepare_goal, Sample
 from ..tolerances import ToleranceRefused, Verdict
 
 try:
@@ -309,19 +310,38 @@ class TrajectoryServer:
         for goal in goals:
             if goal.ended.done():
                 continue  # reported by its execute coroutine, on this wake
-            sample, goal.feedback = goal.feedback, None
-            if sample is not None and goal.handle.is_active:
-                goal.handle.publish_feedback(self._feedback(goal, *sample))
+            taken, goal.feedback = goal.feedback, None
+            if taken is not None and goal.handle.is_active:
+                feedback = self._feedback(*taken)
+                if feedback is not None:
+                    goal.handle.publish_feedback(feedback)
 
-    def _feedback(self, goal, desired, desired_velocity, actual, actual_velocity):
-        """Return the Feedback of one sample, in the goal's joint order."""
-        feedback = FollowJointTrajectory.Feedback(joint_names=goal.names)
+    def _feedback(self, sample, q, robot):
+        """
+        Return the Feedback of a Sample taken at ``q``, or None if ~/set changed the joints.
+
+        Every joint of the controller, in its order, as JTC sends it.
+        """
+        joints = list(self.parameters.value('joints'))
+        try:
+            order = [robot.joint_index[name] for name in joints]
+            reference, velocity, acceleration, measured = _in_robot_order(sample, q)
+        except (KeyError, IndexError, ValueError):
+            return None
+        feedback = FollowJointTrajectory.Feedback(joint_names=joints)
         feedback.header.stamp = self._helper.node.get_clock().now().to_msg()
-        for point, positions, velocities in (
-                (feedback.desired, desired, desired_velocity),
-                (feedback.actual, actual, actual_velocity),
-                (feedback.error, desired - actual, desired_velocity - actual_velocity)):
-            point.positions, point.velocities = positions.tolist(), velocities.tolist()
+        since = _duration(sample.time_from_start)
+        for point, positions, velocities, accelerations in (
+                (feedback.desired, reference, velocity, acceleration),
+                (feedback.actual, q, measured, None),
+                (feedback.error, reference - q, velocity - measured, None)):
+            point.positions = positions[order].tolist()
+            point.velocities = velocities[order].tolist()
+            if accelerations is not None:
+                point.accelerations = accelerations[order].tolist()
+            point.time_from_start = since
+        if hasattr(feedback, 'index'):  # Kilted's
+            feedback.index = sample.index
         return feedback
 
     # ------------------------------------------------------------ node thread
@@ -354,32 +374,46 @@ class TrajectoryServer:
         controller_state goes out, while a goal or a joint_trajectory runs and someone
         reads it.
         """
+        simulator = self._node.simulator
         if outcome.feedback is not None:
             goal, sample = outcome.feedback
-            goal.feedback = sample[1:]
+            goal.feedback = (sample, simulator.q.copy(), simulator.robot)
         sample = outcome.sample
         if (sample is not None and self._state_pub is not None
                 and self._state_pub.get_subscription_count()):
-            self._state_pub.publish(self._state(*sample))
+            self._state_pub.publish(self._state(sample))
 
-    def _state(self, joints, desired, desired_velocity, actual, actual_velocity):
+    def publish_state_at(self, update_rate):
+        """Publish controller_state at ``update_rate`` (Hz) at rest too, as JTC does."""
+        if self._state_pub is not None:
+            self._rest_timer = self._node.create_timer(1.0 / update_rate, self._state_at_rest)
+
+    def _state_at_rest(self):
+        """Publish controller_state of a robot holding still, while active and read."""
+        node = self._node
+        if (not self.controller_active or node.simulator.motion.moving
+                or not self._state_pub.get_subscription_count()):
+            return
+        q = node.simulator.q
+        still = np.zeros(len(q))
+        self._state_pub.publish(self._state(Sample(np.arange(len(q)), q, still, q, still)))
+
+    def _state(self, sample):
         """Return controller_state in the robot's joint order; output = the position sent."""
         simulator = self._node.simulator
         q = simulator.q
-        reference = q.copy()
-        reference[joints] = desired
-        velocity = np.zeros(len(q))
-        velocity[joints] = desired_velocity
-        measured = np.zeros(len(q))
-        measured[joints] = actual_velocity
+        reference, velocity, acceleration, measured = _in_robot_order(sample, q)
         state = JointTrajectoryControllerState(joint_names=list(simulator.robot.joint_names),
                                                speed_scaling_factor=1.0)
         state.header.stamp = self._node.get_clock().now().to_msg()
+        since = _duration(sample.time_from_start)
         for point, positions, velocities in (
                 (state.reference, reference, velocity), (state.feedback, q, measured),
                 (state.error, reference - q, velocity - measured),
                 (state.output, q, measured)):
             point.positions, point.velocities = positions.tolist(), velocities.tolist()
+            point.time_from_start = since
+        state.reference.accelerations = acceleration.tolist()
         return state
 
     def destroy(self):
@@ -391,6 +425,29 @@ class TrajectoryServer:
         if stopped and self._server is not None:
             self._server.destroy()
         return stopped
+
+
+def _in_robot_order(sample, q):
+    """
+    Return (reference, its velocity, its acceleration, measured velocity) per robot joint.
+
+    A Sample gives them for the joints its trajectory moves; the others hold at ``q``.
+    """
+    reference = np.array(q, dtype=float)
+    reference[sample.joints] = sample.desired
+    velocity, acceleration, measured = (np.zeros(len(q)) for _ in range(3))
+    velocity[sample.joints] = sample.desired_velocity
+    if sample.desired_acceleration is not None:
+        acceleration[sample.joints] = sample.desired_acceleration
+    measured[sample.joints] = sample.actual_velocity
+    return reference, velocity, acceleration, measured
+
+
+def _duration(seconds):
+    """Return builtin_interfaces/Duration of ``seconds`` (s >= 0)."""
+    seconds = max(float(seconds), 0.0)
+    whole = int(seconds)
+    return Duration(sec=whole, nanosec=min(int((seconds - whole) * 1e9), 999_999_999))
 
 
 __all__ = ['actions_available', 'Goal', 'TrajectoryServer']
