@@ -2,6 +2,7 @@
 
 from action_msgs.msg import GoalStatus
 from control_msgs.action import FollowJointTrajectory
+from control_msgs.msg import DynamicJointState
 from controller_manager_msgs.srv import (CleanupController, ConfigureController,
                                          ListControllers, ListControllerTypes,
                                          ListHardwareComponents, ListHardwareInterfaces,
@@ -127,6 +128,21 @@ def test_an_inactive_trajectory_controller_rejects_goals_and_an_active_one_takes
     assert control.goal_accepted([0.1] * 6)
     assert control.probe.spin_until(lambda: np.allclose(
         control.probe.states[-1].position, [0.1] * 6, atol=1e-9))
+
+
+def test_the_broadcaster_publishes_dynamic_joint_states_of_each_interface(control):
+    heard = []
+    control.probe.node.create_subscription(DynamicJointState, 'dynamic_joint_states',
+                                           heard.append, 10)
+    q = np.radians([10, -20, 30, 0, 45, 0])
+    control.probe.command_and_wait([], q)
+    assert control.probe.spin_until(lambda: heard and np.allclose(
+        [v.values[0] for v in heard[-1].interface_values], q, rtol=0.0, atol=1e-12))
+    last = heard[-1]
+    assert last.joint_names == list(PUMA.joint_names)
+    assert all(v.interface_names == ['position', 'velocity'] for v in last.interface_values)
+    control.probe.spin_for(0.3)  # at rest, republished: no velocity
+    assert [v.values[1] for v in heard[-1].interface_values] == [0.0] * PUMA.dof
 
 
 def test_an_inactive_broadcaster_publishes_no_joint_states(control):

@@ -1,9 +1,12 @@
 """
 The robot's state for one node, for one configuration and one stamp.
 
-joint_states and end_effector_pose always; end_effector_transform and manipulability only
-while someone reads them.
+joint_states and end_effector_pose always; end_effector_transform, manipulability and
+dynamic_joint_states (joint_state_broadcaster's, with each joint's position and velocity
+interfaces) only while someone reads them.
 """
+
+import numpy as np
 
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
@@ -12,6 +15,11 @@ from std_msgs.msg import Float64, Float64MultiArray
 from .compat import quiet_publisher
 from .conversions import fill_pose, transform_message
 from .qos import DEFAULT_DEPTH, STATE_HISTORY_DEPTH
+
+try:
+    from control_msgs.msg import DynamicJointState, InterfaceValue
+except ImportError:  # a bare PyPI environment: make build was not run (interfaces/README.md)
+    DynamicJointState = None
 
 
 class StatePublisher:
@@ -27,6 +35,9 @@ class StatePublisher:
         self.pose = publisher(PoseStamped, 'end_effector_pose', STATE_HISTORY_DEPTH)
         self.transform = publisher(Float64MultiArray, 'end_effector_transform', DEFAULT_DEPTH)
         self.manipulability = publisher(Float64, 'manipulability', DEFAULT_DEPTH)
+        self.dynamic = None if DynamicJointState is None else publisher(
+            DynamicJointState, 'dynamic_joint_states', DEFAULT_DEPTH)
+        self._last = None  # (q, s) of the last state, for the velocity interfaces
         self._state_message = None
         self._pose_message = None
         self.broadcasting = True  # joint_states goes out: its broadcaster is active
@@ -37,6 +48,7 @@ class StatePublisher:
         self._state_message = JointState(name=list(robot.joint_names))
         self._pose_message = PoseStamped()
         self._pose_message.header.frame_id = self._frame_id
+        self._last = None
 
     def publish(self, q):
         """
@@ -60,12 +72,33 @@ class StatePublisher:
         state.position = q.tolist()
         if self.broadcasting:
             self.joint_states.publish(state)
+            if self.dynamic is not None and self.dynamic.get_subscription_count():
+                self.dynamic.publish(self._dynamic(q, stamp))
         if self.transform.get_subscription_count():
             self.transform.publish(transform_message(transform))
         if wants_manipulability:
             self.manipulability.publish(
                 Float64(data=robot.manipulability(q, jacobian=jacobian)))
         return stamp
+
+    def _dynamic(self, q, stamp):
+        """
+        Return dynamic_joint_states at q: each joint's position and velocity interfaces.
+
+        The velocity is the change since the last state over the time between them (rad/s
+        or m/s; 0 for the first one, and at rest).
+        """
+        now = stamp.sec + stamp.nanosec * 1e-9
+        velocity = np.zeros(len(q))
+        if self._last is not None and len(self._last[0]) == len(q) and now > self._last[1]:
+            velocity = (q - self._last[0]) / (now - self._last[1])
+        self._last = (np.array(q, dtype=float), now)
+        message = DynamicJointState(joint_names=list(self.robot.joint_names))
+        message.header.stamp = stamp
+        message.interface_values = [
+            InterfaceValue(interface_names=['position', 'velocity'], values=[float(p), float(v)])
+            for p, v in zip(q, velocity)]
+        return message
 
 
 __all__ = ['StatePublisher']
