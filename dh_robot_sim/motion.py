@@ -219,7 +219,6 @@ class Trajectory:
         a0 = self.accelerations[k - 1] if k else np.zeros(width)
         return quintic_hermite(s, h, p0, v0, a0, p1, v1, self.accelerations[k])
 
-
     def _segment(self, elapsed, start):
         """Return (k, t0, h, p0, v0, a0, p1, v1, a1): the segment ending at point k."""
         width = len(self.joints)

@@ -4,7 +4,7 @@ import math
 
 from dh_robot_sim import load_preset, Robot
 from dh_robot_sim.bodies import BodyModel
-from dh_robot_sim.collision import CollisionChecker, Contact, Obstacle, SPHERE
+from dh_robot_sim.collision import BOX, CHECK_BUDGET, CollisionChecker, Contact, Obstacle, SPHERE
 from dh_robot_sim.collision_guard import CollisionGuard, describe_contact, MAX_DRAWS
 from dh_robot_sim.concurrency import EXPENSIVE_CHECK, EXPENSIVE_CHECK_PERIOD
 from dh_robot_sim.robot import MAX_JOINTS
@@ -24,21 +24,36 @@ def sphere(diameter=0.1, at=SPHERE_AT, label='cell/4'):
 class Clock:
     """A monotonic clock the test moves by hand (s)."""
 
-    def __init__(self):
-        self.now = 100.0
+    def __init__(self, now=100.0):
+        self.now = now
 
     def __call__(self):
         return self.now
 
 
-def guard(mode='warn', obstacles=(sphere(),), robot=None, clock=None):
+def guard(mode='warn', obstacles=(sphere(),), robot=None, clock=None, floor=False, radius=None):
     """Return a CollisionGuard of ``robot`` (the Puma) at home with ``obstacles``."""
     robot = robot or load_preset('puma560')
-    made = CollisionGuard(mode, clock=clock or Clock())
+    made = CollisionGuard(mode, floor=floor, clock=clock or Clock())
     for obstacle in obstacles:
         made.obstacles.add(tuple(obstacle.label.split('/')), obstacle)
-    made.install(BodyModel(robot), robot.home.copy())
+    made.install(BodyModel(robot, radius=radius), robot.home.copy())
     return made
+
+
+def lying(height, lower=-1.0, upper=1.0):
+    """Return a robot of one joint whose link lies level, ``height`` m above the floor."""
+    base = np.eye(4)
+    base[2, 3] = height
+    return Robot(['revolute'], [(lower + upper) / 2], [0.0], [0.5], [0.0], [lower], [upper],
+                 base=base)
+
+
+def long_arm():
+    """Return an arm of MAX_JOINTS joints: 4,851 self pairs, some overlapping in any pose."""
+    n = MAX_JOINTS
+    return Robot(['revolute'] * n, [0.0] * n, [0.01] * n, [0.02] * n, [0.5] * n, [-3.0] * n,
+                 [3.0] * n)
 
 
 def expected(robot, q, obstacles=(sphere(),), floor=False):
@@ -51,6 +66,13 @@ def test_a_contact_is_said_in_mm_deep_or_apart():
         'link3 and obstacle cell/4, 38.4 mm deep')
     assert describe_contact(Contact('link2', 'the floor', 0.0125, (1,))) == (
         'link2 and the floor, 12.5 mm apart')
+    assert describe_contact(Contact('link2', 'link4', -0.25, (1, 3))) == (
+        'link2 and link4, 250.0 mm deep')
+    assert describe_contact(Contact('link2', 'link4', 0.4, (1, 3))) == (
+        'link2 and link4, 400.0 mm apart')
+    # touching is no collision: overlaps() and the guard take only a distance below 0
+    assert describe_contact(Contact('link1', 'the floor', 0.0, (0,))) == (
+        'link1 and the floor, 0.0 mm apart')
 
 
 def test_observing_keeps_the_distances_the_smallest_and_the_colliding_bodies():
@@ -72,6 +94,36 @@ def test_observing_keeps_the_distances_the_smallest_and_the_colliding_bodies():
     assert changed and words is None and made.colliding == frozenset()
 
 
+def test_the_words_of_a_collision_name_the_deepest_pair_and_count_the_others():
+    sunk = guard(obstacles=(), robot=lying(0.1), floor=True, radius=0.25)
+    changed, words = sunk.recheck()
+    assert sunk.colliding == frozenset({0}) and sunk.distance == pytest.approx(-0.15)
+    assert words() == 'link1 and the floor, 150.0 mm deep'  # the only pair
+    made = guard()
+    _, words = made.observe(RAISED)
+    inside = expected(made.robot, RAISED)
+    assert len(inside.collisions) == 2
+    assert words() == describe_contact(inside.collisions[0]) + ' (and 1 more pair(s))'
+
+
+def test_a_guard_is_off_unless_told_and_checks_nothing_before_its_robot_is_installed():
+    made = CollisionGuard()
+    assert made.mode == 'off' and made.floor is False
+    assert CollisionGuard(floor=1).floor is True
+    made.configure('stop', 1)
+    assert made.floor is True and made.mode == 'stop'
+    assert not made.active and made.robot is None
+    assert made.guard(np.zeros(6), RAISED) is None and made.draws() == 1
+    assert made.recheck() == (False, None) and made.check_due() == (False, None)
+    robot = load_preset('puma560')
+    # installed at a clear home: nothing collides, so nothing changed
+    assert CollisionGuard().install(BodyModel(robot), robot.home.copy()) == (False, None)
+    assert CollisionGuard('warn').install(BodyModel(robot), robot.home.copy()) == (False, None)
+    default = CollisionGuard()
+    default.install(BodyModel(robot), robot.home.copy())
+    assert not default.active and default.observe(RAISED) == (False, None)
+
+
 def test_off_checks_nothing_and_forgets_the_distances():
     made = guard(mode='off')
     assert not made.active and made.distance == math.inf and made.distances is None
@@ -79,27 +131,68 @@ def test_off_checks_nothing_and_forgets_the_distances():
     assert made.guard(made.robot.home, RAISED) is None
     assert made.acceptor() is None and made.draws() == 1
     made.configure('warn', False)
+    assert made.check_due() == (False, None)  # nothing was put off while off
     changed, words = made.recheck()
     assert changed and words is not None and made.distance < 0.0
 
 
 def test_an_expensive_check_is_put_off_within_its_period_and_made_when_due():
-    clock = Clock()
-    n = MAX_JOINTS  # 4,851 self pairs: about 2.5 times an expensive check
-    arm = Robot(['revolute'] * n, [0.0] * n, [0.01] * n, [0.02] * n, [0.5] * n,
-                [-3.0] * n, [3.0] * n)
+    clock = Clock(now=0.0)
+    arm = long_arm()
     made = guard(obstacles=(), robot=arm, clock=clock)
+    checker = CollisionChecker(BodyModel(arm))
     assert made.current_checker().cost >= EXPENSIVE_CHECK
-    first = made.distance
+    at_home = made.distances.copy()
     moved = arm.home + 0.2
+    at_moved = checker.distances(arm.frames(moved))
+    assert np.abs(at_moved - at_home).max() > 0.1  # the move changes the distances
     assert made.observe(moved) == (False, None)  # checked a moment ago: put off
-    assert made.distance == first
+    np.testing.assert_array_equal(made.distances, at_home)
+    clock.now = EXPENSIVE_CHECK_PERIOD / 2
     assert made.check_due() == (False, None)  # its period is not over
+    np.testing.assert_array_equal(made.distances, at_home)
+    clock.now = EXPENSIVE_CHECK_PERIOD  # exactly one period after the last check: due
+    changed, words = made.check_due()
+    np.testing.assert_allclose(made.distances, at_moved, rtol=0.0, atol=1e-15)
+    assert words is not None  # some of the arm's own links overlap in every pose
     clock.now += EXPENSIVE_CHECK_PERIOD
-    made.check_due()
-    assert made.distance == pytest.approx(
-        CollisionChecker(BodyModel(arm)).clearance(arm.frames(moved)).distance, abs=1e-15)
     assert made.check_due() == (False, None)  # nothing left to check
+    again = arm.home - 0.2
+    clock.now += EXPENSIVE_CHECK_PERIOD  # a period after the last check: made at once
+    assert made.observe(again)[1] is not None
+    np.testing.assert_allclose(made.distances, checker.distances(arm.frames(again)),
+                               rtol=0.0, atol=1e-15)
+    assert made.observe(moved) == (False, None)  # put off again
+    clock.now += EXPENSIVE_CHECK_PERIOD / 2
+    assert made.check_due() == (False, None)  # half a period since the last check
+    assert made.recheck()[1] is not None  # a recheck is made at once, whenever
+    np.testing.assert_allclose(made.distances, at_moved, rtol=0.0, atol=1e-15)
+
+
+def test_a_check_costing_exactly_an_expensive_one_is_put_off_too():
+    clock = Clock(now=1.0)
+    pair = Robot(['revolute'] * 2, [0.0] * 2, [0.0] * 2, [0.3] * 2, [0.0] * 2, [-1.0] * 2,
+                 [1.0] * 2)
+    far = [sphere(at=(5.0, 0.0, 5.0 + k), label=f'cell/{k}') for k in range(4)]
+    for k in range(4, 87):  # 2 bodies x (4 spheres + 83 boxes of 12 units): 2,000 units
+        pose = np.eye(4)
+        pose[:3, 3] = (5.0, 0.0, 5.0 + k)
+        far.append(Obstacle(f'cell/{k}', BOX, pose, (0.1, 0.1, 0.1)))
+    made = guard(obstacles=far, robot=pair, clock=clock)
+    assert made.current_checker().cost == EXPENSIVE_CHECK
+    first = made.distances.copy()
+    turned = pair.home + 0.5
+    assert not np.array_equal(made.checker.distances(pair.frames(turned)), first)
+    assert made.observe(turned) == (False, None)  # put off: checked a moment ago
+    np.testing.assert_array_equal(made.distances, first)
+    # one box fewer: cheap now, but what was put off is still made once its period is over
+    made.obstacles.delete(('cell', '86'))
+    assert made.current_checker().cost < EXPENSIVE_CHECK
+    assert made.check_due() == (False, None)
+    np.testing.assert_array_equal(made.distances, first)
+    clock.now += 2 * EXPENSIVE_CHECK_PERIOD
+    made.check_due()
+    np.testing.assert_array_equal(made.distances, made.checker.distances(pair.frames(turned)))
 
 
 def test_a_cheap_check_is_never_put_off():
@@ -161,3 +254,43 @@ def test_random_draws_are_clear_of_the_cell_and_inside_the_limits():
     assert accept(q) and not accept(RAISED)
     engulfed = guard(obstacles=(sphere(diameter=5.0, at=(0.0, 0.0, 0.0)),))
     assert engulfed.free_configuration(rng) is None
+
+
+def test_a_robot_to_be_installed_below_the_floor_is_refused_when_the_floor_is_on():
+    robot = lying(0.1)
+    model = BodyModel(robot, radius=0.25)
+    made = guard(mode='stop', obstacles=(), robot=lying(1.0), floor=True)
+    contact = made.collision_at(model, robot.home)
+    assert (contact.first, contact.second) == ('link1', 'the floor')
+    assert contact.distance == pytest.approx(-0.15)
+    made.configure('stop', False)
+    assert made.collision_at(model, robot.home) is None
+
+
+def test_a_costly_cell_draws_one_configuration_at_least():
+    boxes = []
+    for k in range(14):  # 100 bodies x 12 units each: with the self pairs, above the budget
+        pose = np.eye(4)
+        pose[:3, 3] = (50.0, 0.0, float(k))
+        boxes.append(Obstacle(f'cell/{k}', BOX, pose, (0.1, 0.1, 0.1)))
+    made = guard(obstacles=boxes, robot=long_arm())
+    assert made.current_checker().cost > CHECK_BUDGET
+    assert made.draws() == 1
+
+
+def test_a_random_draw_is_the_first_free_one_inside_the_limits():
+    # the link lies on the floor, touching it in any pose: touching is collision-free
+    made = guard(obstacles=(), robot=lying(0.25, lower=1.5, upper=2.5), floor=True,
+                 radius=0.25)
+    assert made.distance == 0.0 and made.colliding == frozenset()
+    first = np.random.default_rng(5).uniform(1.5, 2.5, size=(made.draws(), 1))[0]
+    q = made.free_configuration(np.random.default_rng(5))
+    np.testing.assert_array_equal(q, first)
+    assert 1.5 <= q[0] <= 2.5 and made.acceptor()(q)
+    # off, any configuration is drawn: even one in a collision, as the robot would draw it
+    rng, again = np.random.default_rng(7), np.random.default_rng(7)
+    engulfed = guard(mode='off', obstacles=(sphere(diameter=5.0, at=(0.0, 0.0, 0.0)),))
+    drawn = engulfed.free_configuration(rng)
+    np.testing.assert_array_equal(drawn, engulfed.robot.random(again))
+    assert expected(engulfed.robot, drawn, (sphere(diameter=5.0, at=(0.0, 0.0, 0.0)),)
+                    ).distance < 0.0

@@ -3,7 +3,8 @@ A hostile peer against a real dh_sim_node process, over DDS, driven by hypothesi
 
 Each case is a few things any peer on the graph may do: set any parameter to any value
 of any type, call any service, publish anything on any subscription, send any
-FollowJointTrajectory goal or a flood of them, and cancel goals that are not there. After each case
+FollowJointTrajectory goal or a flood of them, cancel goals that are not there, call the
+controller manager's services, command a forward controller. After each case
 the node is alive, everything it published is finite and inside the limits of the robot
 it described, and a good command is still answered.
 """
@@ -15,6 +16,11 @@ import xml.etree.ElementTree as ElementTree
 from action_msgs.srv import CancelGoal
 from control_msgs.action import FollowJointTrajectory
 from control_msgs.msg import JointTolerance
+from controller_manager_msgs.srv import (CleanupController, ConfigureController,
+                                         ListControllers, ListControllerTypes,
+                                         ListHardwareComponents, ListHardwareInterfaces,
+                                         LoadController, ReloadControllerLibraries,
+                                         SwitchController, UnloadController)
 from dh_robot_sim.parameters import MAX_TEXT, PARAMETERS, PRESET_NAMES as PRESETS
 from dh_robot_sim.ros.parameter_server import MAX_REQUEST_NAMES
 from dh_robot_sim.ros.qos import OBSTACLES
@@ -27,6 +33,7 @@ from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 import rclpy
 from ros_harness import Cdr, FOLLOW, FollowClient, humble_cube_array, Probe, Simulator
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -34,6 +41,13 @@ pytestmark = pytest.mark.ros
 
 ANSWER_TIMEOUT = 5.0  # s: a liveness bound; bench/stall.py measures the real figure
 SERVICES = ('home', 'random', 'set', 'workspace', 'save')
+MANAGER_SERVICES = {
+    'list_controllers': ListControllers, 'list_controller_types': ListControllerTypes,
+    'list_hardware_components': ListHardwareComponents,
+    'list_hardware_interfaces': ListHardwareInterfaces, 'switch_controller': SwitchController,
+    'load_controller': LoadController, 'configure_controller': ConfigureController,
+    'unload_controller': UnloadController, 'cleanup_controller': CleanupController,
+    'reload_controller_libraries': ReloadControllerLibraries}
 
 numbers = st.one_of(st.floats(), st.floats(-10.0, 10.0), st.integers(-10, 10).map(float))
 names = st.one_of(st.sampled_from(['joint1', 'joint2', 'joint6', 'j', '']),
@@ -108,10 +122,45 @@ raw_bytes = st.tuples(st.just('raw'), st.tuples(st.sampled_from(RAW_TOPICS), st.
 # The thinnest and thickest links, taken by ~/set and swept under a protective stop.
 link_radius = st.tuples(st.just('radius'), st.sampled_from(
     [2.2250738585072014e-308, 5e-324, 1e-300, 9.99e-5, 1e-4, 1e-3, 1.0, 1.0001, 1e300]))
+# The controller manager's services with any names and values, and a forward controller's
+# commands of any length and value (FORWARD, left inactive by the file, claimed by JTC).
+FORWARD = 'forward_position_controller'
+CONTROLLERS = ['joint_trajectory_controller', 'joint_state_broadcaster', FORWARD]
+controller_names = st.lists(st.one_of(st.sampled_from(CONTROLLERS), names), max_size=4)
+manager_call = st.tuples(st.just('manager'), st.one_of(
+    st.tuples(st.just('switch_controller'), st.fixed_dictionaries({
+        'activate_controllers': controller_names, 'deactivate_controllers': controller_names,
+        'strictness': st.integers(-2 ** 31, 2 ** 31 - 1), 'activate_asap': st.booleans()})),
+    st.tuples(st.just('switch_controller'), st.fixed_dictionaries({
+        'activate_controllers': st.just([f'c{k}' for k in range(3000)]), 'strictness':
+        st.just(1)})),
+    *[st.tuples(st.just(service), st.fixed_dictionaries({'name': st.one_of(
+        st.sampled_from(CONTROLLERS), names, st.just('x' * 5000))}))
+      for service in ('load_controller', 'configure_controller', 'unload_controller',
+                      'cleanup_controller')],
+    st.tuples(st.sampled_from(['list_controllers', 'list_controller_types',
+                               'list_hardware_components', 'list_hardware_interfaces',
+                               'reload_controller_libraries']), st.just({}))))
+forward_commands = st.tuples(st.just('forward'), st.lists(numbers, max_size=8))
 actions = st.lists(st.one_of(set_parameter, repeated_preset, call_service, joint_command,
                              target_pose, trajectory, goal, goal_flood, cancel, obstacles,
-                             obstacle_flood, raw_bytes, link_radius),
+                             obstacle_flood, raw_bytes, link_radius, manager_call,
+                             forward_commands),
                    min_size=1, max_size=5)
+CONTROLLERS_FILE = f"""\
+controller_manager:
+  ros__parameters:
+    joint_trajectory_controller:
+      type: joint_trajectory_controller/JointTrajectoryController
+    joint_state_broadcaster:
+      type: joint_state_broadcaster/JointStateBroadcaster
+    {FORWARD}:
+      type: forward_command_controller/ForwardCommandController
+{FORWARD}:
+  ros__parameters:
+    joints: [joint1, joint2, joint3, joint4, joint5, joint6]
+    interface_name: position
+"""
 
 
 def obstacle_markers(drawn):
@@ -181,9 +230,41 @@ class Peer(Probe):
         self.atomically = self.node.create_client(SetParametersAtomically,
                                                   'dh_sim_node/set_parameters_atomically')
         self.checked = 0
+        self.manager = {}
+        self.forward = self.node.create_publisher(Float64MultiArray, f'{FORWARD}/commands', 10)
+
+    def call_manager(self, service, fields):
+        """Call a controller_manager service with ``fields``; assert it answers."""
+        if service not in self.manager:
+            kind = MANAGER_SERVICES[service]
+            self.manager[service] = self.node.create_client(kind,
+                                                            f'controller_manager/{service}')
+        client = self.manager[service]
+        assert self.spin_until(client.service_is_ready), service
+        future = client.call_async(client.srv_type.Request(**fields))
+        assert self.spin_until(future.done, ANSWER_TIMEOUT), f'{service} unanswered'
+        return future.result()
+
+    def restore_controllers(self):
+        """Put the trajectory controller and the broadcaster back, as a case began."""
+        self.call_manager('switch_controller', {
+            'activate_controllers': CONTROLLERS[:2], 'deactivate_controllers': [FORWARD],
+            'strictness': 1})
+        for name in CONTROLLERS[:2]:
+            states = {c.name: c.state for c in self.call_manager(
+                'list_controllers', {}).controller}
+            if states.get(name) != 'active':  # unloaded or cleaned up: load it again
+                for service in ('load_controller', 'configure_controller'):
+                    self.call_manager(service, {'name': name})
+                self.call_manager('switch_controller', {'activate_controllers': [name],
+                                                        'strictness': 1})
 
     def act(self, kind, detail):
-        if kind == 'parameters':
+        if kind == 'manager':
+            self.call_manager(*detail)
+        elif kind == 'forward':
+            self.forward.publish(Float64MultiArray(data=detail))
+        elif kind == 'parameters':
             request = SetParameters.Request(parameters=[
                 ParameterMessage(name=name, value=value) for name, value in detail])
             assert self.spin_until(self.parameters.service_is_ready)
@@ -310,8 +391,11 @@ def peer(tmp_path_factory):
     home = tmp_path_factory.mktemp('hostile')
     context = rclpy.Context()
     rclpy.init(context=context)
+    controllers = home / 'ros2_controllers.yaml'
+    controllers.write_text(CONTROLLERS_FILE)
     simulator = Simulator('-p', 'preset:=puma560', '-p', 'workspace_samples:=2000',
-                          cwd=str(home), env={**os.environ, 'HOME': str(home)})
+                          '--params-file', str(controllers), cwd=str(home),
+                          env={**os.environ, 'HOME': str(home)})
     peer = Peer(context)
     try:
         peer.wait_for_subscriber(timeout=30.0)
@@ -333,5 +417,6 @@ def test_no_peer_can_crash_stall_or_corrupt_the_node(peer, actions):
     peer.spin_for(0.05)
     assert peer.simulator.process.poll() is None, peer.simulator.stderr()[-2000:]
     peer.check_published()
+    peer.restore_controllers()
     peer.good_command_is_answered()
     peer.check_published()

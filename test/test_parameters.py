@@ -71,7 +71,7 @@ def test_each_check_takes_the_good_and_names_the_bad(name, good, bad, words):
 def test_read_only_parameters_are_the_timers_the_frames_and_the_interfaces():
     assert {s.name for s in PARAMETERS if s.read_only} == {
         'frame_id', 'publish_rate', 'marker_rate', 'sim_rate', 'frame_prefix', 'publish_tf',
-        'controller_name'}
+        'controller_name', 'inactive_controllers'}
 
 
 @pytest.mark.parametrize('name', PRESETS)

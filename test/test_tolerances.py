@@ -95,3 +95,60 @@ def test_first_violation_names_the_first_joint_whose_error_exceeds_its_tolerance
         assert found is None
     else:
         assert found.startswith(f'{NAMES[outside[0]]}: position off by ')
+
+
+def test_a_refused_tolerance_says_which_joint_field_and_value():
+    with pytest.raises(ToleranceRefused) as refused:
+        tolerance_value(-0.5, 0.02, 'path_tolerance position of joint2')
+    assert str(refused.value) == ('path_tolerance position of joint2 is -0.5: a tolerance is '
+                                  '> 0, 0 (the default) or -1 (no check)')
+    for path, goal, goal_time, words in (
+            ([('joint2', math.nan, 0.0)], [], 0.0, 'path_tolerance position of joint2 is nan'),
+            ([], [('joint3', 0.0, -2.0)], 0.0, 'goal_tolerance velocity of joint3 is -2.0: a '
+                                               'tolerance is > 0, 0 (the default) or -1 (no '
+                                               'check)'),
+            ([], [], math.inf, 'goal_time_tolerance is inf'),
+            ([('wrist', 0.1, 0.0)], [], 0.0,
+             "path_tolerance names 'wrist', not a joint of the trajectory")):
+        with pytest.raises(ToleranceRefused) as refused:
+            Tolerances(NAMES, path, goal, goal_time, DEFAULTS)
+        assert str(refused.value) == words
+
+
+def test_the_nodes_defaults_fill_the_tolerances_a_goal_leaves_out():
+    tolerances = Tolerances(NAMES, [], [], 0.0, (0.5, 0.25, 3.0))
+    np.testing.assert_array_equal(tolerances.path_position, [0.5] * 3)
+    np.testing.assert_array_equal(tolerances.goal_position, [0.25] * 3)
+    assert tolerances.goal_time == 3.0
+    unchecked = Tolerances(NAMES, [], [], 0.0, (0.0, 0.0, 0.0))  # 0: no check
+    for values in (unchecked.path_position, unchecked.goal_position, unchecked.goal_velocity):
+        np.testing.assert_array_equal(values, [NO_CHECK] * 3)
+    assert unchecked.goal_time == NO_CHECK
+
+
+def test_a_goal_missed_by_its_velocity_says_so_and_waits_out_its_goal_time_exactly():
+    tolerances = Tolerances(NAMES, [], [('joint2', 0.0, 0.1)], 0.5, DEFAULTS)
+    moving = np.array([0.0, 0.5, 0.0])
+    assert goal_verdict(NAMES, tolerances, np.zeros(3), moving, 0.5, False) is None
+    assert goal_verdict(NAMES, tolerances, np.zeros(3), moving, 0.75, False) == (
+        Verdict.GOAL_TOLERANCE_VIOLATED, 'goal tolerance violated 0.75 s after the last '
+        'point: joint2: velocity off by 0.5 (tolerance 0.1)')
+
+
+def test_every_unknown_or_repeated_joint_of_a_goal_is_named():
+    joints = ['joint1', 'joint2', 'joint3']
+    for names, words in ((['joint1', 'wrist', 'elbow'], 'unknown joint(s) wrist, elbow'),
+                         (['joint1', 'joint2', 'joint1', 'joint2'],
+                          'joint(s) named twice: joint1, joint2')):
+        with pytest.raises(JointsRefused) as refused:
+            goal_joints_problem(joints, names, True)
+        assert str(refused.value) == words
+
+
+def test_the_default_goal_velocity_tolerance_is_checked_unless_0():
+    moving = Tolerances(NAMES, [], [], 0.0, (0.0, 0.01, 0.0, 0.05))
+    np.testing.assert_array_equal(moving.goal_velocity, [0.05] * 3)
+    per_joint = Tolerances(NAMES, [], [('joint3', 0.0, 0.0)], 0.0,
+                           (0.0, [0.01, 0.0, 0.02], 0.0, [0.0, 0.1, 0.2]))
+    np.testing.assert_array_equal(per_joint.goal_position, [0.01, NO_CHECK, 0.02])
+    np.testing.assert_array_equal(per_joint.goal_velocity, [NO_CHECK, 0.1, 0.2])

@@ -6,9 +6,8 @@ dynamic_joint_states (joint_state_broadcaster's, with each joint's position and 
 interfaces) only while someone reads them.
 """
 
-import numpy as np
-
 from geometry_msgs.msg import PoseStamped
+import numpy as np
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 
