@@ -312,6 +312,13 @@ class ObstacleSet:
         """Return how many obstacles are held."""
         return len(self._held)
 
+    def copy(self):
+        """Return a copy to change apart from this one; it counts its changes on from here."""
+        copied = ObstacleSet()
+        copied._held = dict(self._held)
+        copied.version = self.version
+        return copied
+
     def values(self):
         """Return the obstacles, in the order they were first added."""
         return list(self._held.values())

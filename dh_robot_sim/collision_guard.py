@@ -10,6 +10,7 @@ collision_distance, and the colliding bodies, drawn red. Never imports rclpy.
 
 import math
 import time
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -25,6 +26,19 @@ def describe_contact(contact):
     if contact.distance < 0.0:
         return f'{contact.first} and {contact.second}, {1e3 * -contact.distance:.1f} mm deep'
     return f'{contact.first} and {contact.second}, {1e3 * contact.distance:.1f} mm apart'
+
+
+class PreparedCell(NamedTuple):
+    """
+    A cell ready to be taken whole: its obstacles, and their checker if one was built.
+
+    ``model`` and ``floor``: the robot's BodyModel and the floor setting it was built for.
+    """
+
+    obstacles: ObstacleSet
+    model: Any
+    floor: bool
+    checker: Any
 
 
 class CollisionGuard:
@@ -70,6 +84,29 @@ class CollisionGuard:
                                             obstacles=self.obstacles.values())
             self._built_for = key
         return self.checker
+
+    def prepare_cell(self, obstacles):
+        """
+        Return the PreparedCell of ``obstacles`` (an ObstacleSet) for the robot as it is.
+
+        The checker of the robot, the floor and those obstacles is built here, so that a
+        caller may build it away from the command path; take_cell then swaps it in.
+        """
+        model, floor = self._model, self.floor
+        checker = None if model is None else CollisionChecker(model, floor=floor,
+                                                              obstacles=obstacles.values())
+        return PreparedCell(obstacles, model, floor, checker)
+
+    def take_cell(self, cell):
+        """
+        Take a PreparedCell as the cell; its checker too, unless the robot or floor changed.
+
+        A cell prepared for another robot or floor has its checker built again when needed.
+        """
+        self.obstacles = cell.obstacles
+        if cell.checker is not None and cell.model is self._model and cell.floor == self.floor:
+            self.checker = cell.checker
+            self._built_for = (self.floor, cell.obstacles.version)
 
     @property
     def active(self):
@@ -184,4 +221,4 @@ class CollisionGuard:
         return lambda q: checker.smallest_distances(robot.frames(q)) >= 0.0
 
 
-__all__ = ['CollisionGuard', 'describe_contact', 'MAX_DRAWS', 'MODES']
+__all__ = ['CollisionGuard', 'describe_contact', 'MAX_DRAWS', 'MODES', 'PreparedCell']

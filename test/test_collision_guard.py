@@ -294,3 +294,32 @@ def test_a_random_draw_is_the_first_free_one_inside_the_limits():
     np.testing.assert_array_equal(drawn, engulfed.robot.random(again))
     assert expected(engulfed.robot, drawn, (sphere(diameter=5.0, at=(0.0, 0.0, 0.0)),)
                     ).distance < 0.0
+
+
+def test_a_cell_prepared_apart_is_taken_whole_with_its_checker():
+    made = guard(obstacles=())
+    cell = made.obstacles.copy()
+    cell.add(('cell', '4'), sphere())
+    assert len(made.obstacles) == 0  # the copy is changed apart from the guard's cell
+    prepared = made.prepare_cell(cell)
+    made.take_cell(prepared)
+    assert made.obstacles is cell and made.current_checker() is prepared.checker
+    assert made.observe(RAISED)[0] and made.distance == pytest.approx(
+        expected(load_preset('puma560'), RAISED).distance, abs=1e-12)
+
+
+def test_a_cell_prepared_for_another_robot_or_floor_has_its_checker_built_again():
+    made = guard(obstacles=())
+    cell = made.obstacles.copy()
+    cell.add(('cell', '4'), sphere())
+    stale = made.prepare_cell(cell)
+    ur5 = load_preset('ur5')
+    made.install(BodyModel(ur5), ur5.home.copy())
+    made.take_cell(stale)
+    checker = made.current_checker()
+    assert checker is not stale.checker and checker.model.robot is ur5
+    assert [o.label for o in checker.obstacles] == ['cell/4']
+    floor = made.prepare_cell(cell)
+    made.configure('warn', True)
+    made.take_cell(floor)
+    assert made.current_checker() is not floor.checker

@@ -106,6 +106,7 @@ class DhSimNode(Node):
                                               self._publish_state)
         # Their threads serve peers at once: only now is there a robot to serve.
         self._workspace.start()
+        self._collisions.start()
         self._trajectories.start()
         self._controllers.start()
         self.get_logger().info(shortened(f'{robot!r}: {", ".join(robot.joint_names)}; commands '
@@ -116,15 +117,9 @@ class DhSimNode(Node):
         topics = ['joint_trajectory'] + ([f'{controller}/joint_trajectory'] if controller else [])
         server = TrajectoryServer(self, topics, controller if actions_available() else '',
                                   Handoff(self), self._warn)
-        missing = [(package, lost) for package, wanted, available, lost in (
-            ('control_msgs', controller, actions_available(), 'no FollowJointTrajectory'),
-            ('tf2_msgs', self.value('publish_tf'), tf_available(), 'no /tf'))
-            if wanted and not available]
+        missing = missing_packages(controller, self.value('publish_tf'))
         if missing:
-            self.get_logger().warning(
-                f"{' and '.join(p for p, _ in missing)} not installed: "
-                f"{', '.join(lost for _, lost in missing)} (on the PyPI route `make build` "
-                'builds them; see interfaces/README.md)')
+            self.get_logger().warning(missing)
         return server
 
     def _collision_settings(self):
@@ -288,11 +283,25 @@ class DhSimNode(Node):
 
     def destroy_node(self):
         """Stop the trajectory, ~/workspace and parameter threads, then destroy the node."""
-        for helper in ('_controllers', '_trajectories', '_workspace', '_parameter_server'):
+        for helper in ('_controllers', '_trajectories', '_collisions', '_workspace',
+                       '_parameter_server'):
             if getattr(self, helper, None) is not None:
                 getattr(self, helper).destroy()
                 setattr(self, helper, None)
         return super().destroy_node()
+
+
+def missing_packages(controller, publish_tf):
+    """Return the line saying which wanted message packages are not installed, or None."""
+    missing = [(package, lost) for package, wanted, available, lost in (
+        ('control_msgs', controller, actions_available(), 'no FollowJointTrajectory'),
+        ('tf2_msgs', publish_tf, tf_available(), 'no /tf'))
+        if wanted and not available]
+    if not missing:
+        return None
+    return (f"{' and '.join(p for p, _ in missing)} not installed: "
+            f"{', '.join(lost for _, lost in missing)} (on the PyPI route `make build` "
+            'builds them; see interfaces/README.md)')
 
 
 def main(args=None):

@@ -419,9 +419,9 @@ class TrajectoryServer:
     def destroy(self):
         """Abort the running goal, stop the helper's thread, destroy the server."""
         self.report(self._node.simulator.end_goal('the node is shutting down').ended)
-        stopped = self._helper.stop()
-        if self._parameter_server is not None:
-            stopped = self._parameter_server.destroy() and stopped
+        # the parameter services first: their thread hands sets to the controller's node
+        stopped = self._parameter_server is None or self._parameter_server.destroy()
+        stopped = self._helper.stop() and stopped
         if stopped and self._server is not None:
             self._server.destroy()
         return stopped
