@@ -1,7 +1,7 @@
 """
 How long the heaviest things a peer can ask for hold up the command path, and signals.
 
-    python bench/stall.py
+    python bench/stall.py [--goals]   (--goals: the goal, obstacle and memory rows only)
 
 A commander process streams joint_commands at 100 Hz to dh_sim_node; this driver asks for
 each heavy operation in turn and reads the node's joint_states, each stamped when it was
@@ -20,7 +20,11 @@ against the longest gap in a quiet window of the same length, same run (the base
 - ~/set of the largest robot (100 joints), from the Puma 560;
 - ~/workspace at its cap (200,000 samples) of that 100-joint arm, and ~/set during it;
 - target_pose out of reach of the 100-joint arm (IK spends its whole budget);
-- joint_trajectory at its size cap, of the 100-joint arm.
+- joint_trajectory at its size cap, of the 100-joint arm;
+- 8 FollowJointTrajectory goals at the caps at once; goals past them (200,000 points,
+  1,000,000 names, 300,000 tolerances); 8 goals at the caps every 0.5 s for 20 s and a
+  stream of 1,000,000-name goals, with the node's resident memory at its peak and 35 s
+  after; 100 cubes moved on every message at 30 Hz.
 
 Then SIGTERM at moments through each of: a ~/workspace at the cap, trajectories at 20 a
 second, and get_parameters of 100,000 names back to back: the time to exit, and the code.
@@ -38,6 +42,7 @@ import harness
 import numpy as np
 
 from control_msgs.action import FollowJointTrajectory  # noqa: I100 - after harness
+from control_msgs.msg import JointTolerance
 from dh_robot_sim import load_preset, Robot  # noqa: I100 - after harness (sets the domain)
 from dh_robot_sim.motion import MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES
 from dh_robot_sim.parameters import MAX_WORKSPACE_SAMPLES, robot_to_parameters
@@ -227,11 +232,11 @@ def flooded_panels(watcher, count=3):
     return panels
 
 
-def obstacle_ring(count):
+def obstacle_ring(count, shift=0.0):
     """Return ``count`` 10 cm cubes on rings 1.0 to 1.3 m around the Puma, clear of its reach."""
     markers = []
     for k in range(count):
-        angle, ring = 2.0 * math.pi * (k % 50) / 50, k // 50
+        angle, ring = 2.0 * math.pi * (k % 50) / 50 + shift, k // 50
         marker = Marker(type=Marker.CUBE, action=Marker.ADD, ns='ring', id=k)
         marker.header.frame_id = 'world'
         marker.pose.position.x = (1.0 + 0.15 * (ring % 3)) * math.cos(angle)
@@ -313,6 +318,61 @@ def puma_operations(watcher, folder):
             panel.stop()
 
 
+def resident_mb(pid):
+    """Return the resident memory (MB) of process ``pid``."""
+    with open(f'/proc/{pid}/status') as status:
+        kb = next(line for line in status if line.startswith('VmRSS:')).split()[1]
+    return int(kb) / 1024.0
+
+
+def goal_operations(watcher, pid):
+    """
+    Yield (name, gap s, seconds) of goals at and past the caps, moving obstacles, and memory.
+
+    The memory rows give the node's resident memory before, at its peak during, and 35 s
+    after a stream, in the name; the gap is that of the stream.
+    """
+    puma = puma560()
+    at_caps = FollowJointTrajectory.Goal(
+        trajectory=largest_trajectory(puma, velocities=True, accelerations=True))
+    yield ('FollowJointTrajectory, 8 goals at the caps at once',
+           *watcher.watch(*send_goals(watcher, [at_caps] * 8)))
+    small = largest_trajectory(puma, points=1)
+    past = [('200,000 points', FollowJointTrajectory.Goal(
+                trajectory=largest_trajectory(puma, points=200_000))),
+            ('1,000,000 joint names', FollowJointTrajectory.Goal(trajectory=JointTrajectory(
+                joint_names=[f'j{k}' for k in range(1_000_000)], points=small.points))),
+            ('300,000 path tolerances', FollowJointTrajectory.Goal(
+                trajectory=small, path_tolerance=[JointTolerance(name='joint1', position=0.1)]
+                * 300_000))]
+    for label, goal in past:
+        yield (f'FollowJointTrajectory goal past the caps, {label}',
+               *watcher.watch(*send_goals(watcher, [goal])))
+    for label, goal, rate, seconds in (('8 goals at the caps every 0.5 s', at_caps, 2.0, 20.0),
+                                       ('goals of 1,000,000 names, 2 a second', past[1][1],
+                                        2.0, 10.0)):
+        count = 8 if goal is at_caps else 1
+        before, peak = resident_mb(pid), [0.0]
+
+        def send(goal=goal, count=count):
+            for _ in range(count):
+                watcher.follow.send_goal_async(goal)
+            peak[0] = max(peak[0], resident_mb(pid))
+        gap, took = watcher.watch(*sustained(watcher, send, rate, seconds))
+        watcher.spin_until(lambda: False, 35.0)
+        yield (f'{label} for {seconds:.0f} s: resident {before:.0f} MB, peak {peak[0]:.0f}, '
+               f'{resident_mb(pid):.0f} 35 s after', gap, took)
+    rings = [obstacle_ring(100, shift=0.01 * (k % 10)) for k in range(10)]
+    moved = [0]
+
+    def move():
+        watcher.obstacles.publish(rings[moved[0] % 10])
+        moved[0] += 1
+    yield ('obstacles: 100 cubes, each moved on every message, 30 a second for 3 s',
+           *watcher.watch(*sustained(watcher, move, 30.0)))
+    watcher.obstacles.publish(MarkerArray(markers=[Marker(action=Marker.DELETEALL)]))
+
+
 def operations(watcher, arm):
     """Yield (name, gap s, seconds taken) of each heavy operation of the 100-joint arm."""
     table = [Parameter(name, value=value).to_parameter_msg()
@@ -360,6 +420,26 @@ LOADS = ((f'a ~/workspace at its cap ({MAX_WORKSPACE_SAMPLES:,} samples)', start
          ('get_parameters of 100,000 names, 20 a second', start_parameter_reads))
 
 
+def sigterm_after_huge_goal(names=2_000_000, delay=0.05):
+    """Return (exit seconds, code) of SIGTERM ``delay`` s after a goal of ``names`` names."""
+    simulator = harness.Process.simulator('-p', 'preset:=puma560')
+    watcher = Watcher()
+    try:
+        if not watcher.spin_until(watcher.follow.server_is_ready, 30.0):
+            harness.fail('the FollowJointTrajectory server never appeared')
+        goal = FollowJointTrajectory.Goal(trajectory=JointTrajectory(
+            joint_names=[f'j{k}' for k in range(names)]))
+        watcher.follow.send_goal_async(goal)
+        watcher.spin_until(lambda: False, delay)
+        start = time.monotonic()
+        simulator.popen.send_signal(signal.SIGTERM)
+        simulator.popen.wait(timeout=10.0)
+        return time.monotonic() - start, simulator.popen.returncode
+    finally:
+        watcher.close()
+        simulator.stop()
+
+
 def signal_times(params_file, arm, start_load, delays):
     """Yield (delay, exit seconds, code, traceback?) of SIGTERM ``delay`` s into a load."""
     for delay in delays:
@@ -386,6 +466,7 @@ def main():
     """Print the longest joint_states gap of each operation, and the signal figures."""
     if sys.argv[1:] == ['--commander']:
         return commander()
+    only_goals = sys.argv[1:] == ['--goals']
     arm = largest_arm()
     simulator = harness.Process.simulator('-p', 'preset:=puma560',
                                           '-p', f'workspace_samples:={MAX_WORKSPACE_SAMPLES}')
@@ -396,10 +477,14 @@ def main():
         if not watcher.spin_until(lambda: len(watcher.stamps) > 50, 60.0):
             harness.fail('no joint_states under the 100 Hz command stream')
         baseline = watcher.quiet()
-        with tempfile.TemporaryDirectory() as folder:
-            results.extend(puma_operations(watcher, folder))
-        results.extend(operations(watcher, arm))
-        baseline_after = watcher.quiet()
+        results.extend(goal_operations(watcher, simulator.popen.pid))
+        if only_goals:
+            baseline_after = watcher.quiet()
+        else:
+            with tempfile.TemporaryDirectory() as folder:
+                results.extend(puma_operations(watcher, folder))
+            results.extend(operations(watcher, arm))
+            baseline_after = watcher.quiet()
     finally:
         watcher.close()
         stream.stop()
@@ -418,7 +503,7 @@ def main():
             failed.append(name)
     with tempfile.TemporaryDirectory() as folder:
         path = write_parameters_file(arm, os.path.join(folder, 'arm.yaml'), node_name='/**')
-        for load, start_load in LOADS:
+        for load, start_load in () if only_goals else LOADS:
             print(f'SIGTERM during {load} (100 joints):')
             for delay, seconds, code, traceback in signal_times(path, arm, start_load,
                                                                 (0.2, 0.8, 1.4, 2.0)):
@@ -426,6 +511,11 @@ def main():
                       + (', with a traceback' if traceback else ''))
                 if code != 0 or traceback or seconds > 1.0:
                     failed.append(f'SIGTERM at {delay} s during {load}')
+    seconds, code = sigterm_after_huge_goal()
+    print(f'SIGTERM 0.05 s after a goal of 2,000,000 names: exit code {code} after '
+          f'{seconds:.3f} s')
+    if code != 0 or seconds > 1.0:
+        failed.append('SIGTERM after a goal of 2,000,000 names')
     print(f'goal: every gap <= {1e3 * GOAL:.0f} ms, every exit <= 1 s with code 0: '
           + ('met' if not failed else 'NOT met by ' + ', '.join(failed)))
     return 0

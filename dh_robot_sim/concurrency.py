@@ -28,5 +28,11 @@ IK_TIME_BUDGET = 0.03
 # half the time
 MAX_UNPACK_REST = 0.05
 
+# values (points x joints, names, tolerances) of a goal past which its memory is handed back
+# to the system once the goal is done with: a stream of goals at or past the caps otherwise
+# leaves the allocator holding hundreds of MB
+LARGE_GOAL_VALUES = 100_000
+RELEASE_PERIOD = 1.0  # s between two hand-backs at most
+
 __all__ = ['EXPENSIVE_CHECK', 'EXPENSIVE_CHECK_PERIOD', 'IK_TIME_BUDGET', 'MAX_UNPACK_REST',
-           'STALL_BOUND', 'SWITCH_INTERVAL']
+           'LARGE_GOAL_VALUES', 'RELEASE_PERIOD', 'STALL_BOUND', 'SWITCH_INTERVAL']

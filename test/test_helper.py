@@ -3,7 +3,7 @@
 import threading
 import time
 
-from dh_robot_sim.ros.helper import Handoff, HelperThread, Later
+from dh_robot_sim.ros.helper import Handoff, HelperThread, Later, MemoryRelease
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -96,3 +96,14 @@ def test_a_helper_whose_callback_raises_says_so_in_one_line_and_goes_on(node, ca
     assert len(lines) == 1  # the second, within the throttle's second, is not logged
     assert lines[0].endswith('a callback failed and was skipped; the node goes on: '
                              'ValueError: an unpacking gone wrong (in fails_twice)')
+
+
+def test_memory_is_handed_back_at_most_once_a_period():
+    release = MemoryRelease(period=30.0)
+    assert release._trim is not None  # glibc, as on every Linux this runs on
+    trims = []
+    real = release._trim
+    release._trim = lambda pad: trims.append(real(pad))
+    release()
+    release()  # within the period: not again
+    assert trims == [1] or trims == [0]  # malloc_trim: 1 if memory went back, else 0

@@ -8,6 +8,9 @@ name starts with '_', as ``ros2 node list`` hides) under the node's own service 
 and what must change the node is handed to the node's thread (``Handoff``).
 """
 
+import ctypes
+import ctypes.util
+import gc
 import queue
 import threading
 import time
@@ -123,6 +126,34 @@ class Later:
         work()
 
 
+class MemoryRelease:
+    """
+    Hand freed memory back to the system (glibc's malloc_trim), at most once a ``period`` s.
+
+    Python frees a large message's objects to its allocator, which keeps the pages; after
+    a goal of millions of values the process would stay that large. A no-op without glibc.
+    """
+
+    def __init__(self, period):
+        self._period = period
+        self._last = -float('inf')
+        self._lock = threading.Lock()
+        try:
+            self._trim = ctypes.CDLL(ctypes.util.find_library('c') or 'libc.so.6').malloc_trim
+        except (OSError, AttributeError):
+            self._trim = None
+
+    def __call__(self):
+        """Release now, unless it was done within the period."""
+        with self._lock:
+            now = time.monotonic()
+            if self._trim is None or now - self._last < self._period:
+                return
+            self._last = now
+        gc.collect(0)
+        self._trim(0)
+
+
 def helpers_alive():
     """
     Return True if a helper's thread still runs: one busy past STOP_JOIN, or never stopped.
@@ -183,5 +214,5 @@ class Handoff:
             work()
 
 
-__all__ = ['Handoff', 'helpers_alive', 'HelperStopped', 'HelperThread', 'Later', 'STOP_JOIN',
-           'STOP_WAIT']
+__all__ = ['Handoff', 'helpers_alive', 'HelperStopped', 'HelperThread', 'Later',
+           'MemoryRelease', 'STOP_JOIN', 'STOP_WAIT']

@@ -30,11 +30,11 @@ from trajectory_msgs.msg import JointTrajectory
 
 from .compat import quiet_publisher, quiet_subscription, take_queued
 from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count, unpacked
-from .helper import HelperThread
+from .helper import HelperThread, MemoryRelease
 from .parameter_server import ParameterServer
 from .qos import DEFAULT_DEPTH
 from .trajectory_controller_parameters import TrajectoryControllerParameters
-from ..concurrency import MAX_UNPACK_REST
+from ..concurrency import LARGE_GOAL_VALUES, MAX_UNPACK_REST, RELEASE_PERIOD
 from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_VALUES, trajectory_size_problem,
                       TrajectoryRefused)
 from ..simulator import goal_start, prepare_goal, Sample
@@ -96,6 +96,8 @@ class TrajectoryServer:
         self._lock = threading.Lock()  # guards _goals, read by the helper
         self._goals = {}  # goal id bytes -> Goal, until reported
         self._prepared = {}  # id(goal request) -> (the request, (PreparedGoal, start)), accepted
+        self._release_due = False  # a large goal was let go of: hand its memory back
+        self._release = MemoryRelease(RELEASE_PERIOD)
         self._pending = None  # the newest topic trajectory, unpacked, for the node's thread
         self._unpack_cost = 0.0  # s the last unpacking took, and when it ended (monotonic)
         self._unpacked_at = 0.0
@@ -224,6 +226,11 @@ class TrajectoryServer:
         It is unpacked, checked and built here (see _prepare); a rejected goal is freed at
         once, and the one running goes on.
         """
+        trajectory = request.trajectory
+        if (len(trajectory.points) * max(len(trajectory.joint_names), 1)
+                + len(request.path_tolerance) + len(request.goal_tolerance)
+                > LARGE_GOAL_VALUES):
+            self._release_due = True  # once rclpy has let go of it, after this callback
         if not self.controller_active:
             return self._reject('the trajectory controller is not active')
         with self._lock:
@@ -250,6 +257,8 @@ class TrajectoryServer:
         with self._lock:
             self._goals[bytes(handle.goal_id.uuid)] = goal
             _, (prepared, start) = self._prepared.pop(id(handle.request))
+        if hasattr(handle, '_goal_request'):  # rclpy keeps it for the result's 30 s
+            handle._goal_request = None
         goal.names = prepared.names
         handle.execute()
         self._handoff.hand(lambda: self._start(goal, prepared, start))
@@ -305,6 +314,9 @@ class TrajectoryServer:
 
     def _publish_feedback(self):
         """Send the active goal's latest desired, actual and error, at action_monitor_rate."""
+        if self._release_due:
+            self._release_due = False
+            self._release()
         with self._lock:
             goals = list(self._goals.values())
         for goal in goals:
