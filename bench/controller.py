@@ -12,6 +12,8 @@ of their median command -> pose latencies (goal: at most 1.1). Then, on /with:
 - the feedback and controller_state rates while a 3 s goal runs (action_monitor_rate 20 Hz,
   sim_rate 100 Hz);
 - the largest |error| in the feedback with no speed limit (goal: zero);
+- at rest: the controller_state rate while read (update_rate 100 Hz, goal within 2%), and
+  the CPU share of each process with nobody reading it (goal: at most 3% of a core more);
 - the CPU time TfPublisher.publish takes per state, in this process, against the state's
   own StatePublisher.publish.
 """
@@ -91,6 +93,26 @@ def goal_figures(driver):
             result.result().result.error_code)
 
 
+def at_rest(driver, with_them, without, seconds=10.0):
+    """
+    Return (controller_state Hz read at rest, CPU share of /with, of /without) at rest.
+
+    The CPU shares (of one core) are measured with nobody reading controller_state.
+    """
+    stamps = []
+    reader = driver.node.create_subscription(
+        JointTrajectoryControllerState, '/with/joint_trajectory_controller/controller_state',
+        lambda m: stamps.append(time.perf_counter()), 100)
+    driver.spin_until(lambda: False, seconds)
+    driver.node.destroy_subscription(reader)
+    rate = (len(stamps) - 1) / (stamps[-1] - stamps[0]) if len(stamps) > 1 else 0.0
+    driver.spin_until(lambda: False, 1.0)
+    before = with_them.cpu_seconds(), without.cpu_seconds()
+    driver.spin_until(lambda: False, seconds)
+    return (rate, (with_them.cpu_seconds() - before[0]) / seconds,
+            (without.cpu_seconds() - before[1]) / seconds)
+
+
 def tf_cost():
     """Return the CPU s per state of TfPublisher.publish and StatePublisher.publish."""
     import rclpy
@@ -148,6 +170,10 @@ def main():
               f'ms after; feedback {rate:.1f} Hz (action_monitor_rate 20), controller_state '
               f'{state_rate:.1f} Hz (sim_rate 100); largest |feedback error| {error:.3g} '
               f'(goal 0); error_code {code}')
+        rate, cpu_with, cpu_without = at_rest(driver, with_them, without)
+        print(f'at rest: controller_state {rate:.1f} Hz read (update_rate 100, goal within '
+              f'2%); CPU with nobody reading it {100 * cpu_with:.1f}% of a core on /with, '
+              f'{100 * cpu_without:.1f}% on /without (goal: at most 3% more)')
         state, tf = tf_cost()
         print(f'CPU per state: StatePublisher.publish {state * 1e6:.0f} us, '
               f'TfPublisher.publish {tf * 1e6:.0f} us more ({tf / state:.2f}x)')

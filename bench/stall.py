@@ -43,6 +43,7 @@ import numpy as np
 
 from control_msgs.action import FollowJointTrajectory  # noqa: I100 - after harness
 from control_msgs.msg import JointTolerance
+from controller_manager_msgs.srv import ListControllers, ListHardwareInterfaces, SwitchController
 from dh_robot_sim import load_preset, Robot  # noqa: I100 - after harness (sets the domain)
 from dh_robot_sim.motion import MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES
 from dh_robot_sim.parameters import MAX_WORKSPACE_SAMPLES, robot_to_parameters
@@ -362,6 +363,17 @@ def goal_operations(watcher, pid):
         watcher.spin_until(lambda: False, 35.0)
         yield (f'{label} for {seconds:.0f} s: resident {before:.0f} MB, peak {peak[0]:.0f}, '
                f'{resident_mb(pid):.0f} 35 s after', gap, took)
+    manager = [(watcher.node.create_client(kind, f'controller_manager/{name}'), request)
+               for kind, name, request in (
+                   (ListControllers, 'list_controllers', ListControllers.Request()),
+                   (ListHardwareInterfaces, 'list_hardware_interfaces',
+                    ListHardwareInterfaces.Request()),
+                   (SwitchController, 'switch_controller', SwitchController.Request(
+                       activate_controllers=['joint_trajectory_controller'], strictness=1)))]
+    watcher.spin_until(lambda: all(client.service_is_ready() for client, _ in manager), 20.0)
+    yield ('controller_manager: list, interfaces and switch, each 100 times a second, 3 s',
+           *watcher.watch(*sustained(watcher, lambda: [
+               client.call_async(request) for client, request in manager], 100.0)))
     rings = [obstacle_ring(100, shift=0.01 * (k % 10)) for k in range(10)]
     moved = [0]
 

@@ -92,6 +92,8 @@ def test_two_namespaced_robots_do_not_interfere_and_sigterm_exits_0(simulators, 
      ["interpolation_method: 'none': this controller interpolates by splines"]),
     (['-p', 'joint_trajectory_controller:constraints.joint1.goal:=-1.0'],
      ['constraints.joint1.goal: -1.0: a tolerance is from 0 (not checked)']),
+    (['-p', 'controller_manager:update_rate:=0'],
+     ['controller_manager: update_rate must be a number of Hz from 1 to 1000, got 0']),
 ])
 def test_bad_startup_table_one_error_line_exit_1(ros_args, words):
     result = subprocess.run([executable('dh_sim_node'), '--ros-args', *ros_args],

@@ -8,8 +8,10 @@ and a request it refuses is answered ``ok: false`` with the reason in the log. T
 is one system component, the simulator.
 """
 
+from rcl_interfaces.msg import ParameterDescriptor
+
 from .helper import Handoff, HelperThread
-from .lifecycle import shortened
+from .lifecycle import shortened, StartupError
 from ..controller_manager import (ACTIVE, CONTROLLER_TYPES, ControllerManager, ControllerRefused,
                                   Hardware, INACTIVE, MAX_NAMES, UNCONFIGURED)
 
@@ -30,6 +32,7 @@ NODE_NAME = 'controller_manager'
 HARDWARE_NAME = 'DhRobotSimSystem'
 HARDWARE_PLUGIN = 'dh_robot_sim/Simulator'
 CALL_TIMEOUT = 10.0  # s a request waits for the node's thread before it is answered false
+MAX_UPDATE_RATE = 1000  # Hz, as sim_rate
 
 
 def manager_available():
@@ -53,7 +56,16 @@ class ControllerManagerNode:
         self._handoff = Handoff(node)
         self._helper = HelperThread(node, 'controller_manager', name=NODE_NAME)
         self.node = self._helper.node
-        self.update_rate = self.node.declare_parameter('update_rate', int(update_rate)).value
+        # read-only, as ros2_control's; an integer or a real number of Hz from a params file
+        self.update_rate = self.node.declare_parameter(
+            'update_rate', int(update_rate), ParameterDescriptor(
+                description='rate of controller_state and of the controllers (Hz, 1 to 1000)',
+                read_only=True, dynamic_typing=True)).value
+        if isinstance(self.update_rate, bool) or not isinstance(self.update_rate, (int, float)) \
+                or not 1 <= self.update_rate <= MAX_UPDATE_RATE:
+            raise StartupError(shortened(f'controller_manager: update_rate must be a number of '
+                                         f'Hz from 1 to {MAX_UPDATE_RATE}, got '
+                                         f'{self.update_rate!r}'))
         for service_type, name, callback in (
                 (ListControllers, 'list_controllers', self._list_controllers),
                 (ListControllerTypes, 'list_controller_types', self._list_types),
