@@ -144,8 +144,9 @@ def goal_start(stamp, now, times):
     Return (start, times): when a goal's trajectory starts on the clock, and its times (s).
 
     ``stamp``: its header's stamp (s; 0 for "now"); ``now``: the time it arrived. As
-    joint_trajectory_controller does, one stamped in the future starts at once, from where
-    the robot is, toward its first point at stamp + that point's time. Raises
+    joint_trajectory_controller does, one whose first point lies ahead (stamp + its time
+    after now) starts at once, from where the robot is, toward that point then; one whose
+    first point is past is followed from where it is due now. Raises
     TrajectoryRefused for one whose last point lies in the past.
     """
     times = np.asarray(times, dtype=float)
@@ -154,18 +155,21 @@ def goal_start(stamp, now, times):
     if len(times) and stamp + times[-1] < now:
         raise TrajectoryRefused("it ends in the past: its stamp plus its last point's time "
                                 f'is {now - stamp - times[-1]:.3f} s ago')
-    if stamp > now:
+    if len(times) and stamp + times[0] > now:
         return now, times + (stamp - now)
     return stamp, times
 
 
+END_VELOCITY = float(np.finfo(np.float32).eps)  # rad/s or m/s: JTC's "nonzero", a float's eps
+
+
 def end_velocity_problem(names, last_velocities):
     """
-    Raise TrajectoryRefused if a trajectory's last point moves.
+    Raise TrajectoryRefused if a trajectory's last point moves (faster than END_VELOCITY).
 
     ``last_velocities``: that point's velocities, one per name, or empty for none given.
     """
-    moving = [name for name, v in zip(names, last_velocities) if v != 0.0]
+    moving = [name for name, v in zip(names, last_velocities) if abs(v) > END_VELOCITY]
     if moving:
         raise TrajectoryRefused(f"its last point has a velocity for {', '.join(moving)} "
                                 '(allow_nonzero_velocity_at_trajectory_end is false)')

@@ -219,10 +219,13 @@ def test_a_link_through_a_box_is_as_deep_as_coal_says_and_a_stop_lets_it_no_deep
     depths = [coal_says(q) for q in published]
     assert min(depths) >= coal_says(PUMA.home) - 1e-4
     assert all(later >= earlier - 1e-4 for earlier, later in zip(depths, depths[1:]))
-    cell.probe.send([], [0.0, -0.05, 0.0, 0.0, 0.0, 0.0])  # out of it, and away
-    cell.settle([0.0, -0.05, 0.0, 0.0, 0.0, 0.0])
-    assert cell.distances[-1] == pytest.approx(coal_says(cell.settle()), abs=1e-4)
-    assert cell.distances[-1] > coal_says(PUMA.home)
+    out = [0.0, -0.05, 0.0, 0.0, 0.0, 0.0]
+    cell.probe.send([], out)  # out of it, and away
+    cell.settle(out)
+    shallower = coal_says(out)
+    assert shallower > coal_says(PUMA.home)
+    assert cell.probe.spin_until(lambda: cell.distances and cell.distances[-1] == pytest.approx(
+        shallower, abs=1e-4)), (cell.distances[-5:], shallower)
 
 
 def test_a_goal_through_an_obstacle_is_aborted_as_path_tolerance_violated(cell):

@@ -88,8 +88,8 @@ def test_two_namespaced_robots_do_not_interfere_and_sigterm_exits_0(simulators, 
     # the trajectory controller's own parameters, on its node
     (['-p', 'joint_trajectory_controller:joints:=[joint1, jointX]'],
      ['joint_trajectory_controller: joints: jointX: not a joint of the robot']),
-    (['-p', 'joint_trajectory_controller:interpolation_method:=none'],
-     ["interpolation_method: 'none': this controller interpolates by splines"]),
+    (['-p', 'joint_trajectory_controller:action_monitor_rate:=0.0'],
+     ['action_monitor_rate: 0.0: a rate is more than 0 and at most 100 Hz']),
     (['-p', 'joint_trajectory_controller:constraints.joint1.goal:=-1.0'],
      ['constraints.joint1.goal: -1.0: a tolerance is from 0 (not checked)']),
     (['-p', 'controller_manager:update_rate:=0'],
@@ -249,6 +249,22 @@ def ended_before_the_program_began(sig, code, err):
     return err == '' or (sig == signal.SIGINT and err.startswith('Traceback (most recent ')
                          and err.endswith('\nKeyboardInterrupt\n')
                          and PROGRAMS_OWN.search(err) is None)
+
+
+def test_a_controllers_file_for_real_hardware_runs_and_says_what_it_ignores(simulators):
+    simulator = simulators('-p', 'preset:=puma560', '-p',
+                           'joint_trajectory_controller:state_interfaces:=[position, effort]',
+                           '-p', 'joint_trajectory_controller:interpolation_method:=none')
+    deadline = time.monotonic() + 30.0
+    while 'commands on /joint_commands' not in simulator.stderr():
+        assert time.monotonic() < deadline and simulator.alive(), simulator.stderr()[-3000:]
+        time.sleep(0.1)
+    code, err = simulator.stop()
+    assert code == 0 and 'Traceback' not in err, err[-3000:]
+    ignored = [line for line in err.splitlines() if 'the simulator goes on as it can' in line]
+    assert len(ignored) == 2, err
+    assert 'state_interfaces: effort: the simulator offers position, velocity only' in err
+    assert "interpolation_method: 'none': this controller interpolates by splines" in err
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])

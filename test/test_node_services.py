@@ -201,6 +201,11 @@ def test_a_saved_robot_loads_back_under_another_name_and_namespace(sim, tmp_path
         loaded = DhSimNode(context=ctx)
         assert loaded.get_fully_qualified_name() == '/cell4/elsewhere_sim'
         assert loaded.robot == node.robot
+        # as launch_ros renames the node: the controller manager and the controller keep
+        # their names, in its namespace
+        names = {n.get_fully_qualified_name() for n in (
+            loaded._controllers.manager_node.node, loaded._trajectories._helper.node)}
+        assert names == {'/cell4/controller_manager', '/cell4/joint_trajectory_controller'}
         loaded.destroy_node()
     finally:
         rclpy.try_shutdown(context=ctx)

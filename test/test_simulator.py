@@ -583,11 +583,14 @@ def test_a_goal_starts_at_its_stamp_or_now_and_one_ending_in_the_past_is_refused
     times = [0.5, 1.0]
     for stamp, now, start, shifted in ((0.0, 7.0, 7.0, times),  # 0: now
                                        (6.5, 7.0, 6.5, times),  # begun: on its own clock
+                                       # point 0 still ahead: from where the robot is, now,
+                                       # toward it at its time (no jump), as JTC does
+                                       (6.8, 7.0, 7.0, [0.3, 0.8]),
                                        (6.0, 7.0, 6.0, times),  # its last point is now
                                        (8.0, 7.0, 7.0, [1.5, 2.0])):  # later: from now on
         begins, at = goal_start(stamp, now, times)
         assert begins == start
-        np.testing.assert_array_equal(at, shifted)
+        np.testing.assert_allclose(at, shifted, rtol=0.0, atol=1e-15)
     with pytest.raises(TrajectoryRefused) as refused:
         goal_start(4.0, 7.0, [0.5, 1.0, 1.5])
     assert str(refused.value) == ("it ends in the past: its stamp plus its last point's time "
@@ -598,6 +601,9 @@ def test_a_goal_starts_at_its_stamp_or_now_and_one_ending_in_the_past_is_refused
 def test_a_last_point_that_moves_is_named_unless_allowed():
     end_velocity_problem(['joint1', 'joint2'], [0.0, 0.0])
     end_velocity_problem(['joint1', 'joint2'], [])
+    end_velocity_problem(['joint1'], [1e-15])  # a planner's leftover: JTC's float epsilon
+    with pytest.raises(TrajectoryRefused):
+        end_velocity_problem(['joint1'], [2e-7])
     with pytest.raises(TrajectoryRefused) as refused:
         end_velocity_problem(['joint1', 'joint2', 'joint3'], [0.1, 0.0, -0.2])
     assert str(refused.value) == ('its last point has a velocity for joint1, joint3 '

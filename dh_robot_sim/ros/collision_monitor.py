@@ -16,7 +16,7 @@ import threading
 from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .compat import quiet_publisher, quiet_subscription
+from .compat import quiet_publisher, quiet_subscription, take_queued
 from .conversions import obstacle_from_marker, unpacked
 from .helper import Handoff, HelperThread
 from .qos import DEFAULT_DEPTH, OBSTACLES
@@ -61,30 +61,46 @@ class CollisionMonitor:
             self._publisher.publish(Float64(data=self._guard.distance))
 
     def _on_obstacles(self, serialized):
-        """Apply a MarkerArray to the obstacles, marker by marker, as RViz does."""
-        if len(serialized) > MAX_OBSTACLE_BYTES:
-            size = len(serialized)
-            self._warn('obstacles refused', lambda: (
-                f'a message of {size:,} bytes, more than the {MAX_OBSTACLE_BYTES:,} '
-                f'(about {MAX_OBSTACLE_BYTES // 232} solids) one may have'))
-            return
-        markers = unpacked(serialized, MarkerArray)
-        if markers is None:
-            self._warn('obstacles refused', 'not a visualization_msgs/MarkerArray of this ROS '
-                       'release in CDR (a Humble Marker lacks texture and mesh_file)')
-            return
+        """
+        Apply a MarkerArray to the obstacles, marker by marker, as RViz does.
+
+        The messages queued behind it are applied too, in order, and the checker is built
+        once for them all.
+        """
         cell = self._cell.copy()
-        refusals = [problem for problem in (self._apply(cell, m) for m in markers.markers)
-                    if problem]
+        refusals = self._apply_message(cell, serialized)
+        for _ in range(OBSTACLES.depth):
+            queued = take_queued(self._subscription)
+            if queued is None:
+                break
+            refusals += self._apply_message(cell, queued)
         if refusals:
             self._warn('obstacle refused', lambda: refusals[0] + (
                 f' (and {len(refusals) - 1} more)' if len(refusals) > 1 else ''))
+        if cell.version == self._cell.version:
+            return
         self._cell = cell
         prepared = self._guard.prepare_cell(cell)
         with self._lock:
             waiting, self._pending = self._pending is not None, prepared
         if not waiting:
             self._handoff.hand(self._take_pending)
+
+    def _apply_message(self, cell, serialized):
+        """Apply one serialized MarkerArray to ``cell``; return the words of each refusal."""
+        if len(serialized) > MAX_OBSTACLE_BYTES:
+            size = len(serialized)
+            self._warn('obstacles refused', lambda: (
+                f'a message of {size:,} bytes, more than the {MAX_OBSTACLE_BYTES:,} '
+                f'(about {MAX_OBSTACLE_BYTES // 232} solids) one may have'))
+            return []
+        markers = unpacked(serialized, MarkerArray)
+        if markers is None:
+            self._warn('obstacles refused', 'not a visualization_msgs/MarkerArray of this ROS '
+                       'release in CDR (a Humble Marker lacks texture and mesh_file)')
+            return []
+        return [problem for problem in (self._apply(cell, m) for m in markers.markers)
+                if problem]
 
     def _take_pending(self):
         """Swap the newest prepared cell in (node's thread); check q against it."""

@@ -38,9 +38,13 @@ class HelperThread:
 
     def __init__(self, node, role, name=None):
         self.stopping = threading.Event()
+        # a named one keeps its name under the command line's __node:= (launch_ros always
+        # gives one), which would rename every node of the process: rcl takes a node's own
+        # rules first
+        own = ['--ros-args', '-r', f'__node:={name}'] if name is not None else None
         self.node = Node(name or f'_{node.get_name()}_{role}', namespace=node.get_namespace(),
                          context=node.context, use_global_arguments=name is not None,
-                         start_parameter_services=False)
+                         cli_args=own, start_parameter_services=False)
         # stop() wakes the thread with this, and destroys it only once the thread has left
         # rcl's wait: rclpy's Executor.shutdown destroys its own guard conditions at once,
         # and a thread then building its wait set waits with no way to wake.

@@ -23,9 +23,13 @@ SET_TIMEOUT = 10.0  # s a set waits for the node's thread before it is answered 
 
 
 class ParameterServer:
-    """Serve ``node``'s parameter services from a thread of its own; ``refused(text)`` logs."""
+    """
+    Serve ``node``'s parameter services from a thread of its own; ``refused(text)`` logs.
 
-    def __init__(self, node, refused):
+    ``start``: at once; else once start() is called.
+    """
+
+    def __init__(self, node, refused, start=True):
         self._node = node
         self._refused = refused
         self._handoff = Handoff(node)
@@ -40,6 +44,11 @@ class ParameterServer:
                 (SetParametersAtomically, 'set_parameters_atomically', self._set_atomically)):
             self._helper.node.create_service(service_type, f'{prefix}/{name}', callback,
                                              qos_profile=qos_profile_parameters)
+        if start:
+            self._helper.start()
+
+    def start(self):
+        """Start serving."""
         self._helper.start()
 
     def _too_many(self, service, count):
@@ -62,6 +71,8 @@ class ParameterServer:
             return [read(name) for name in names]
         except (ParameterNotDeclaredException, ParameterUninitializedException):
             return []
+        except (KeyError, RuntimeError):  # declared or undeclared on another thread meanwhile
+            return []
 
     def _describe(self, request, response):
         response.descriptors = self._each('describe_parameters', request.names,
@@ -83,7 +94,7 @@ class ParameterServer:
             return response
         try:
             response.result = self._node.list_parameters(list(request.prefixes), request.depth)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, KeyError, RuntimeError):
             response.result = ListParametersResult()
         return response
 

@@ -71,8 +71,10 @@ class StatePublisher:
         state.position = q.tolist()
         if self.broadcasting:
             self.joint_states.publish(state)
-            if self.dynamic is not None and self.dynamic.get_subscription_count():
-                self.dynamic.publish(self._dynamic(q, stamp))
+            if self.dynamic is not None:
+                dynamic = self._dynamic(q, stamp)  # the last state is kept, read or not
+                if self.dynamic.get_subscription_count():
+                    self.dynamic.publish(dynamic())
         if self.transform.get_subscription_count():
             self.transform.publish(transform_message(transform))
         if wants_manipulability:
@@ -82,21 +84,24 @@ class StatePublisher:
 
     def _dynamic(self, q, stamp):
         """
-        Return dynamic_joint_states at q: each joint's position and velocity interfaces.
+        Return a function giving dynamic_joint_states at q: each joint's position and velocity.
 
         The velocity is the change since the last state over the time between them (rad/s
-        or m/s; 0 for the first one, and at rest).
+        or m/s; 0 for the first one, and at rest). The state is kept as the last at once.
         """
         now = stamp.sec + stamp.nanosec * 1e-9
-        velocity = np.zeros(len(q))
-        if self._last is not None and len(self._last[0]) == len(q) and now > self._last[1]:
-            velocity = (q - self._last[0]) / (now - self._last[1])
-        self._last = (np.array(q, dtype=float), now)
-        message = DynamicJointState(joint_names=list(self.robot.joint_names))
-        message.header.stamp = stamp
-        message.interface_values = [
-            InterfaceValue(interface_names=['position', 'velocity'], values=[float(p), float(v)])
-            for p, v in zip(q, velocity)]
+        last, self._last = self._last, (np.array(q, dtype=float), now)
+
+        def message():
+            velocity = np.zeros(len(q))
+            if last is not None and len(last[0]) == len(q) and now > last[1]:
+                velocity = (q - last[0]) / (now - last[1])
+            built = DynamicJointState(joint_names=list(self.robot.joint_names))
+            built.header.stamp = stamp
+            built.interface_values = [
+                InterfaceValue(interface_names=['position', 'velocity'],
+                               values=[float(p), float(v)]) for p, v in zip(q, velocity)]
+            return built
         return message
 
 

@@ -31,6 +31,7 @@ from trajectory_msgs.msg import JointTrajectory
 from .compat import quiet_publisher, quiet_subscription, take_queued
 from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count, unpacked
 from .helper import HelperThread, MemoryRelease
+from .lifecycle import shortened
 from .parameter_server import ParameterServer
 from .qos import DEFAULT_DEPTH
 from .trajectory_controller_parameters import TrajectoryControllerParameters
@@ -107,8 +108,11 @@ class TrajectoryServer:
         if controller_name:
             self.parameters = TrajectoryControllerParameters(self._helper.node,
                                                              node.robot.joint_names)
+            for words in self.parameters.ignored:
+                node.get_logger().warning(shortened(
+                    f'{controller_name}: {words}; the simulator goes on as it can'))
             self._parameter_server = ParameterServer(self._helper.node, lambda text: log(
-                'parameter request refused', text))
+                'parameter request refused', text), start=False)
         # False while the trajectory controller is not active: its goals are rejected and
         # its topic is not followed, as an inactive JTC does
         self.controller_active = True
@@ -140,6 +144,8 @@ class TrajectoryServer:
     def start(self):
         """Start taking trajectories and goals, once the node has a robot to move."""
         self._helper.start()
+        if self._parameter_server is not None:
+            self._parameter_server.start()
 
     def _take(self, serialized, subscription, controllers=False):
         """
@@ -241,6 +247,9 @@ class TrajectoryServer:
             prepared = self._prepare(request)
         except (TrajectoryRefused, ToleranceRefused, ValueError) as refusal:
             return self._reject(str(refusal))
+        except Exception as error:  # noqa: B902 - a goal must be answered, whatever happens
+            return self._reject(f'it could not be prepared ({type(error).__name__}: {error}); '
+                                'the controller may be reconfiguring')
         with self._lock:
             if len(self._prepared) >= MAX_OPEN_GOALS:  # accepted, then refused by rclpy
                 self._prepared.clear()

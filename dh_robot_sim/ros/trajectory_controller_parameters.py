@@ -15,6 +15,9 @@ from .lifecycle import shortened, StartupError
 from ..controller_parameters import (CONTROLLER_WIDE, ControllerParameter, goal_settings,
                                      joint_constraints, parameter_problem)
 
+# a ros2_controllers.yaml written for real hardware (effort interfaces, say) still runs:
+# only a value that leaves no goal to judge stops the start-up; the others are warned of
+STOPS_START_UP = frozenset(['joints', 'action_monitor_rate'])
 JOINTS = ControllerParameter('joints', [], True, 'the joints the controller moves, in its '
                              'order (read-only)')
 
@@ -32,10 +35,13 @@ class TrajectoryControllerParameters:
         for parameter in CONTROLLER_WIDE + joint_constraints(joints):
             self._declare(parameter)
         self._node.add_on_set_parameters_callback(self._check)
+        self.ignored = []  # words of the start-up values the simulator cannot follow
         for name, parameter in self._node.get_parameters_by_prefix('').items():
             problem = parameter_problem(name, parameter.value, self._robot_joints)
-            if problem:
+            if problem and (name in STOPS_START_UP or name.startswith('constraints.')):
                 raise StartupError(shortened(f'{self._node.get_name()}: {name}: {problem}'))
+            if problem:
+                self.ignored.append(f'{name}: {problem}')
 
     def _declare(self, parameter):
         """Declare ``parameter`` (a ControllerParameter); return its value."""
