@@ -420,21 +420,23 @@ class TrajectoryServer:
         self._state_pub.publish(self._state(Sample(np.arange(len(q)), q, still, q, still)))
 
     def _state(self, sample):
-        """Return controller_state in the robot's joint order; output = the position sent."""
+        """Return controller_state of the controller's joints, in its order, as JTC has it."""
         simulator = self._node.simulator
-        q = simulator.q
+        q, robot = simulator.q, simulator.robot
+        joints = [name for name in self.parameters.value('joints') if name in robot.joint_index]
+        order = [robot.joint_index[name] for name in joints]
         reference, velocity, acceleration, measured = _in_robot_order(sample, q)
-        state = JointTrajectoryControllerState(joint_names=list(simulator.robot.joint_names),
-                                               speed_scaling_factor=1.0)
+        state = JointTrajectoryControllerState(joint_names=joints, speed_scaling_factor=1.0)
         state.header.stamp = self._node.get_clock().now().to_msg()
         since = _duration(sample.time_from_start)
         for point, positions, velocities in (
                 (state.reference, reference, velocity), (state.feedback, q, measured),
                 (state.error, reference - q, velocity - measured),
                 (state.output, q, measured)):
-            point.positions, point.velocities = positions.tolist(), velocities.tolist()
+            point.positions = positions[order].tolist()
+            point.velocities = velocities[order].tolist()
             point.time_from_start = since
-        state.reference.accelerations = acceleration.tolist()
+        state.reference.accelerations = acceleration[order].tolist()
         return state
 
     def destroy(self):
