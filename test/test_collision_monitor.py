@@ -110,6 +110,9 @@ def cell(follower):
     cell.probe.reset(collision_check='warn', collision_floor=False, max_joint_velocity=0.0)
     cell.probe.send([], PUMA.home)
     cell.settle(PUMA.home)
+    # the empty cell is built on the obstacles thread, then swapped in
+    assert cell.probe.spin_until(lambda: cell.distances and cell.distances[-1] == pytest.approx(
+        smallest(PUMA.home, with_sphere=False), abs=1e-12))
     return cell
 
 
@@ -359,7 +362,9 @@ def test_a_full_cell_refuses_a_new_obstacle_unread_and_still_takes_a_replacement
         pose[:3, 3] = (10.0 + k, 10.0, 0.0)
         held.append(Obstacle(f'far/{k}', SPHERE, pose, (SPHERE_DIAMETER,) * 3))
     expected = CollisionChecker(BodyModel(PUMA), obstacles=held).clearance(PUMA.frames(q))
-    assert cell.distances[-1] == pytest.approx(expected.distance, abs=1e-12)
+    # the cell is built on its own thread, then swapped in: the warning may come first
+    assert cell.probe.spin_until(lambda: cell.distances and cell.distances[-1] ==
+                                 pytest.approx(expected.distance, abs=1e-12), 10.0)
     # full, a held one may still be replaced: far/0 becomes the sphere by the arm
     cell.publish(sphere_marker(ns='far', marker_id=0))
     assert cell.probe.spin_until(lambda: cell.distances and cell.distances[-1] ==
