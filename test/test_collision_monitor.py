@@ -256,6 +256,8 @@ def test_home_stopped_short_by_a_protective_stop_answers_where_and_why(cell):
     cell.settle(BEYOND)
     assert cell.probe.set_parameters(collision_check='stop')[0].successful
     answer = cell.probe.call('home')
+    # the state before the answer may still be the latest heard: wait for the move
+    assert cell.probe.spin_until(lambda: cell.probe.states[-1].position[1] < BEYOND[1])
     q = cell.settle()
     assert smallest(q) >= 0.0 and 0.5 < q[1] < BEYOND[1]  # short of the sphere, on its side
     assert not answer.success
