@@ -62,11 +62,11 @@ def goal_figures(driver):
     client = ActionClient(driver.node, FollowJointTrajectory,
                           '/with/joint_trajectory_controller/follow_joint_trajectory')
     states, controller_states, feedback = [], [], []
-    driver.node.create_subscription(JointState, '/with/joint_states',
-                                    lambda m: states.append((time.perf_counter(), m)), 100)
-    driver.node.create_subscription(
+    readers = [driver.node.create_subscription(
+        JointState, '/with/joint_states', lambda m: states.append((time.perf_counter(), m)),
+        100), driver.node.create_subscription(
         JointTrajectoryControllerState, '/with/joint_trajectory_controller/controller_state',
-        lambda m: controller_states.append(time.perf_counter()), 100)
+        lambda m: controller_states.append(time.perf_counter()), 100)]
     assert client.wait_for_server(timeout_sec=20.0)
     goal = FollowJointTrajectory.Goal()
     goal.trajectory.joint_names = list(PUMA.joint_names)
@@ -89,6 +89,9 @@ def goal_figures(driver):
     running = [t for t in controller_states if during and during[0] <= t <= during[-1]]
     state_rate = (len(running) - 1) / (running[-1] - running[0]) if len(running) > 1 else 0.0
     error = max(max(map(abs, f.error.positions)) for _, f in feedback)
+    for reader in readers:  # at rest, nobody reads them (at_rest)
+        driver.node.destroy_subscription(reader)
+    client.destroy()
     return (accepted - sent, moved - accepted, rate, state_rate, error,
             result.result().result.error_code)
 

@@ -48,6 +48,7 @@ except ImportError:  # a bare PyPI environment: make build was not run (interfac
     FollowJointTrajectory = None
 
 Result = FollowJointTrajectory.Result if FollowJointTrajectory is not None else None
+READERS_WATCH = 0.5  # s between two looks for controller_state's readers
 MAX_OPEN_GOALS = 8  # accepted goals not yet reported: a flood is rejected beyond these
 RESULT_TIMEOUT = 30  # s that a goal's result is kept for a client to ask for it
 # A burst of goal or cancel requests from several clients waits here, not dropped at 10.
@@ -405,9 +406,25 @@ class TrajectoryServer:
             self._state_pub.publish(self._state(sample))
 
     def publish_state_at(self, update_rate):
-        """Publish controller_state at ``update_rate`` (Hz) at rest too, as JTC does."""
-        if self._state_pub is not None:
-            self._rest_timer = self._node.create_timer(1.0 / update_rate, self._state_at_rest)
+        """
+        Publish controller_state at ``update_rate`` (Hz) at rest too, as JTC does.
+
+        Only while someone reads it: a look twice a second starts and stops the timer, so
+        that a node nobody reads wakes no more often than before.
+        """
+        if self._state_pub is None:
+            return
+        self._update_rate, self._rest_timer = update_rate, None
+        self._readers_watch = self._node.create_timer(READERS_WATCH, self._watch_readers)
+
+    def _watch_readers(self):
+        read = self.controller_active and self._state_pub.get_subscription_count() > 0
+        if read and self._rest_timer is None:
+            self._rest_timer = self._node.create_timer(1.0 / self._update_rate,
+                                                       self._state_at_rest)
+        elif not read and self._rest_timer is not None:
+            self._node.destroy_timer(self._rest_timer)
+            self._rest_timer = None
 
     def _state_at_rest(self):
         """Publish controller_state of a robot holding still, while active and read."""
