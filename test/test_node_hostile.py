@@ -3,12 +3,13 @@ A hostile peer against a real dh_sim_node process, over DDS, driven by hypothesi
 
 Each case is a few things any peer on the graph may do: set any parameter to any value
 of any type, call any service, publish anything on any subscription, send any
-FollowJointTrajectory goal or a flood of them, cancel goals that are not there, call the
-controller manager's services, command a forward controller. After each case
-the node is alive, everything it published is finite and inside the limits of the robot
-it described, and a good command is still answered.
+FollowJointTrajectory goal or a flood of them, send goals at and past the caps, cancel
+goals that are not there, call the controller manager's services, command a forward
+controller. After each case the node is alive, everything it published is finite and
+inside the limits of the robot it described, and a good command is still answered.
 """
 
+import functools
 import math
 import os
 import xml.etree.ElementTree as ElementTree
@@ -21,6 +22,7 @@ from controller_manager_msgs.srv import (CleanupController, ConfigureController,
                                          ListHardwareComponents, ListHardwareInterfaces,
                                          LoadController, ReloadControllerLibraries,
                                          SwitchController, UnloadController)
+from dh_robot_sim.motion import MAX_TRAJECTORY_POINTS, MAX_TRAJECTORY_VALUES
 from dh_robot_sim.parameters import MAX_TEXT, PARAMETERS, PRESET_NAMES as PRESETS
 from dh_robot_sim.ros.parameter_server import MAX_REQUEST_NAMES
 from dh_robot_sim.ros.qos import OBSTACLES
@@ -142,10 +144,13 @@ manager_call = st.tuples(st.just('manager'), st.one_of(
                                'list_hardware_components', 'list_hardware_interfaces',
                                'reload_controller_libraries']), st.just({}))))
 forward_commands = st.tuples(st.just('forward'), st.lists(numbers, max_size=8))
+# Goals at the caps: 2,000 points x 6 joints with velocities and accelerations, with and
+# without 12,000 path and 12,000 goal tolerances; and one past them.
+caps_goal = st.tuples(st.just('caps goal'), st.sampled_from(['points', 'tolerances', 'past']))
 actions = st.lists(st.one_of(set_parameter, repeated_preset, call_service, joint_command,
                              target_pose, trajectory, goal, goal_flood, cancel, obstacles,
                              obstacle_flood, raw_bytes, link_radius, manager_call,
-                             forward_commands),
+                             forward_commands, caps_goal),
                    min_size=1, max_size=5)
 CONTROLLERS_FILE = f"""\
 controller_manager:
@@ -186,6 +191,26 @@ def cube_flood(count):
         marker.scale.x = marker.scale.y = marker.scale.z = 0.005
         markers.append(marker)
     return markers
+
+
+@functools.lru_cache(maxsize=None)
+def goal_at_caps(kind):
+    """Return a goal at the caps (``points``, ``tolerances``) or one point past them."""
+    names = [f'joint{k}' for k in range(1, 7)]
+    count = MAX_TRAJECTORY_POINTS + (1 if kind == 'past' else 0)
+    goal = FollowJointTrajectory.Goal()
+    goal.trajectory.joint_names = names
+    for k in range(count):
+        point = JointTrajectoryPoint(positions=[0.0001 * (k % 100)] * 6, velocities=[0.0] * 6,
+                                     accelerations=[0.0] * 6)
+        point.time_from_start.sec, point.time_from_start.nanosec = 1 + k // 1000, (
+            k % 1000) * 1_000_000
+        goal.trajectory.points.append(point)
+    if kind == 'tolerances':
+        goal.path_tolerance = [JointTolerance(name=names[k % 6], position=0.5)
+                               for k in range(MAX_TRAJECTORY_VALUES)]
+        goal.goal_tolerance = list(goal.path_tolerance)
+    return goal
 
 
 def hostile_goal(joint_names, points, path, goal, goal_time, stamp):
@@ -260,7 +285,9 @@ class Peer(Probe):
                                                         'strictness': 1})
 
     def act(self, kind, detail):
-        if kind == 'manager':
+        if kind == 'caps goal':
+            self.follow.send_all([goal_at_caps(detail)], ANSWER_TIMEOUT)
+        elif kind == 'manager':
             self.call_manager(*detail)
         elif kind == 'forward':
             self.forward.publish(Float64MultiArray(data=detail))
