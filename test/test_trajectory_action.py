@@ -310,8 +310,7 @@ def test_the_controllers_joint_trajectory_topic_moves_the_robot(moveit):
     assert moveit.probe.spin_until(
         lambda: moveit.node.count_publishers('joint_trajectory_controller/controller_state'))
     moveit.states.clear()
-    publisher.publish(JointTrajectory(joint_names=['joint4'], points=[JointTrajectoryPoint(
-        positions=[0.3], time_from_start=duration(0.5))]))
+    publisher.publish(every_joint_but_joint4_home(0.3, 0.5))
     assert moveit.probe.spin_until(lambda: moveit.probe.states[-1].position[3] == 0.3)
     # controller_state runs with it, as JTC's does: the reference leads to 0.3
     references = [state.reference.positions[3] for state in moveit.states]
@@ -330,10 +329,35 @@ def test_bytes_that_do_not_unpack_are_refused_and_goals_and_trajectories_go_on(
                                    'JointTrajectory' in puma.stderr()), puma.stderr()[-2000:]
     status, result = moveit.run(goal_of(PUMA.joint_names, [(0.2, [0.1] * 6, [], [])]))
     assert status == GoalStatus.STATUS_SUCCEEDED, result.error_string
-    publisher.publish(JointTrajectory(joint_names=['joint4'], points=[JointTrajectoryPoint(
-        positions=[0.3], time_from_start=duration(0.2))]))
+    publisher.publish(every_joint_but_joint4_home(0.3, 0.2))
     assert moveit.probe.spin_until(lambda: moveit.probe.states[-1].position[3] == 0.3)
     assert 'Traceback' not in puma.stderr()
+
+
+def every_joint_but_joint4_home(joint4, seconds):
+    """Return a JointTrajectory of one point: every joint at home, joint4 at ``joint4``."""
+    positions = list(PUMA.home)
+    positions[3] = joint4
+    return JointTrajectory(joint_names=list(PUMA.joint_names), points=[JointTrajectoryPoint(
+        positions=positions, time_from_start=duration(seconds))])
+
+
+def test_the_controllers_topic_refuses_what_jtc_refuses_and_the_nodes_own_takes_it(
+        moveit, puma):
+    controllers = moveit.node.create_publisher(
+        JointTrajectory, 'joint_trajectory_controller/joint_trajectory', 10)
+    own = moveit.node.create_publisher(JointTrajectory, 'joint_trajectory', 10)
+    assert moveit.probe.spin_until(lambda: controllers.get_subscription_count() > 0
+                                   and own.get_subscription_count() > 0)
+    partial = JointTrajectory(joint_names=['joint4'], points=[JointTrajectoryPoint(
+        positions=[0.3], time_from_start=duration(0.2))])
+    controllers.publish(partial)
+    assert moveit.probe.spin_until(lambda: 'joint_trajectory_controller/joint_trajectory '
+                                   'refused: joint(s) joint1' in puma.stderr())
+    moveit.probe.spin_for(0.4)
+    np.testing.assert_array_equal(moveit.probe.states[-1].position, PUMA.home)
+    own.publish(partial)  # the node's own topic takes a partial trajectory, as it always has
+    assert moveit.probe.spin_until(lambda: moveit.probe.states[-1].position[3] == 0.3)
 
 
 def test_the_controllers_parameters_are_on_its_own_node_as_jtcs_are(moveit):

@@ -38,8 +38,8 @@ from .trajectory_controller_parameters import TrajectoryControllerParameters
 from ..concurrency import LARGE_GOAL_VALUES, MAX_UNPACK_REST, RELEASE_PERIOD
 from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_VALUES, trajectory_size_problem,
                       TrajectoryRefused)
-from ..simulator import goal_start, prepare_goal, Sample
-from ..tolerances import ToleranceRefused, Verdict
+from ..simulator import end_velocity_problem, goal_start, prepare_goal, Sample
+from ..tolerances import goal_joints_problem, ToleranceRefused, Verdict
 
 try:
     from control_msgs.action import FollowJointTrajectory
@@ -104,6 +104,7 @@ class TrajectoryServer:
         self._unpack_cost = 0.0  # s the last unpacking took, and when it ended (monotonic)
         self._unpacked_at = 0.0
         # the trajectory controller's own node, with its parameters, as in ros2_control
+        self._controller_name = controller_name
         self._helper = HelperThread(node, 'trajectories', name=controller_name or None)
         self.parameters = self._parameter_server = None
         if controller_name:
@@ -177,10 +178,38 @@ class TrajectoryServer:
         self._unpack_cost = self._unpacked_at - begun
         if unpacked is None:
             return
+        if controllers:
+            refusal = self._controller_refusal(unpacked)
+            if refusal:
+                self._log(f'{self._controller_name}/joint_trajectory refused', refusal)
+                return
         with self._lock:
             waiting, self._pending = self._pending is not None, unpacked
         if not waiting:
             self._handoff.hand(self._follow_pending)
+
+    def _controller_refusal(self, unpacked):
+        """
+        Return why the trajectory controller's topic refuses ``unpacked``, or None.
+
+        What JTC's validation refuses on its topic as in a goal: no points, joints it does
+        not move (or some of them missing), a last point that moves, an end in the past.
+        """
+        if unpacked is EMPTY:
+            return 'no points'
+        (names, times, positions, velocities, accelerations), stamp = unpacked
+        try:
+            settings = self.parameters.goal_settings()
+        except Exception:  # noqa: B902 - a ~/set re-declaring the constraints meanwhile
+            return 'the controller is being reconfigured'
+        try:
+            goal_joints_problem(settings.joints, names, settings.allow_partial_joints_goal)
+            if not settings.allow_nonzero_velocity_at_trajectory_end:
+                end_velocity_problem(names, velocities[-1] if velocities else ())
+            goal_start(stamp_seconds(stamp), self._node.now(), times)
+        except TrajectoryRefused as refusal:
+            return str(refusal)
+        return None
 
     def unpack(self, serialized):
         """
