@@ -1,8 +1,7 @@
 """
 Forward-kinematics speed of dh_robot_sim beside Corke's Robotics Toolbox, same run.
 
-    python bench/fk.py            # our figures only
-    (in a venv with roboticstoolbox-python) the toolbox's figures beside them
+    python bench/fk.py            # beside the toolbox's, a test extra of the venv
 
 Prints the median of repeated timings; ratios against the toolbox where it is installed.
 """
@@ -33,7 +32,7 @@ def main():
         import roboticstoolbox as rtb
     except ImportError:
         print('roboticstoolbox-python not installed: no baseline (pip install '
-              'roboticstoolbox-python in a separate venv)')
+              'roboticstoolbox-python, as requirements/common.txt does)')
         return
     dh_puma = rtb.models.DH.Puma560()
     ets = dh_puma.ets()

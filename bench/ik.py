@@ -2,7 +2,8 @@
 Inverse kinematics of dh_robot_sim beside Corke's Robotics Toolbox ``ikine_LM``, same run.
 
     python bench/ik.py [targets per robot] [configurations per arm for completeness]
-    PYTHONPATH=. /path/to/rtb-venv/bin/python bench/ik.py     # with the toolbox's figures
+
+(the toolbox is a test extra of the venv; without it, our figures only)
 
 Random reachable poses (fk of configurations uniform inside the limits) of the Puma 560,
 example3 (UR5) and random 6R arms (a new arm every 10 targets). Each target is solved by
