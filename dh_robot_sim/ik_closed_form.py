@@ -364,10 +364,7 @@ class _Wrist:
         roots, merged = self.r56.towards(back6)
         answers = []
         for q5 in roots:
-            c5, s5 = cos(q5), sin(q5)
-            turned6 = _rotate(h5, c5, s5, h6)
-            straight = _cross(h4, turned6)
-            sine = sqrt(_dot(straight, straight))
+            c5, s5, turned6, sine = _wrist_at(h4, h5, h6, q5)
             if sine < _STRAIGHT * 1e-4:
                 q4 = 0.0
                 target_v = _rotate(h5, c5, -s5, backv)
@@ -383,6 +380,19 @@ class _Wrist:
                                 sine < _STRAIGHT))
                 break
         return answers
+
+
+def _wrist_at(axis, h5, h6, q5):
+    """
+    Return (cos q5, sin q5, h6 turned by q5 about h5, |axis x that|) of a wrist at q5.
+
+    The last is the sine of the angle between ``axis`` and the turned h6: near 0, the
+    wrist is straight.
+    """
+    c5, s5 = cos(q5), sin(q5)
+    turned = _rotate(h5, c5, s5, h6)
+    straight = _cross(axis, turned)
+    return c5, s5, turned, sqrt(_dot(straight, straight))
 
 
 def _undo(h, q, v):
@@ -522,12 +532,22 @@ class _SphericalWrist(_Wrist):
                     solutions.append((q1, q2, q3, q4, q5, q6))
                     keys.append((right, up, noflip, _parts(shoulder_merged, elbow_merged,
                                                            straight)))
-        if solutions:
-            return solutions, keys, 0.0, ''
-        if missed < math.inf:
-            return [], [], missed, f'out of reach: the wrist centre is {missed:.3g} m from ' \
-                                   'where the shoulder can carry it'
-        return [], [], 0.0, 'out of reach: the wrist cannot turn the tool to this orientation'
+        return _answer(solutions, keys, missed, 'the wrist centre is {:.3g} m from where the '
+                       'shoulder can carry it')
+
+
+def _answer(solutions, keys, missed, missed_words):
+    """
+    Return (solutions, keys, distance, reason) of a solve: the solutions, or why none.
+
+    ``missed``: how far (m) the nearest miss of the position was, inf for none;
+    ``missed_words``: its reason, with ``{}`` for that distance.
+    """
+    if solutions:
+        return solutions, keys, 0.0, ''
+    if missed < math.inf:
+        return [], [], missed, 'out of reach: ' + missed_words.format(missed)
+    return [], [], 0.0, 'out of reach: the wrist cannot turn the tool to this orientation'
 
 
 def _parts(shoulder, elbow, wrist):
@@ -627,10 +647,7 @@ class _ThreeParallel(_Wrist):
         roots, merged = self.lift.towards(seen6)
         answers = []
         for q5 in roots:
-            c5, s5 = cos(q5), sin(q5)
-            turned = _rotate(h5, c5, s5, h6)
-            straight = _cross(h, turned)
-            sine = sqrt(_dot(straight, straight))
+            c5, s5, turned, sine = _wrist_at(h, h5, h6, q5)
             if sine < _STRAIGHT * 1e-4:
                 t234 = _angle(h, _rotate(h5, c5, s5, v6), seenv)
             else:
@@ -671,12 +688,8 @@ class _ThreeParallel(_Wrist):
                     solutions.append((q1, t2, s3 * t3, s4 * (t234 - t2 - t3), q5, q6))
                     keys.append((right, up, noflip, _parts(shoulder_merged, elbow_merged,
                                                            straight)))
-        if solutions:
-            return solutions, keys, 0.0, ''
-        if missed < math.inf:
-            return [], [], missed, f'out of reach: joint 4 is {missed:.3g} m beyond the ' \
-                                   'reach of joints 2 and 3'
-        return [], [], 0.0, 'out of reach: the wrist cannot turn the tool to this orientation'
+        return _answer(solutions, keys, missed, 'joint 4 is {:.3g} m beyond the reach of '
+                       'joints 2 and 3')
 
 
 # ------------------------------------------------------------------ recognition

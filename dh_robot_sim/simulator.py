@@ -175,6 +175,21 @@ def end_velocity_problem(names, last_velocities):
                                 '(allow_nonzero_velocity_at_trajectory_end is false)')
 
 
+def controller_problem(robot_joints, names, velocities, settings):
+    """
+    Raise JointsRefused or TrajectoryRefused for a trajectory the controller refuses.
+
+    As JTC validates one, on its topic as in a goal: ``names`` must be the controller's
+    joints (``settings.joints``, or ``robot_joints``), all of them unless partial goals are
+    allowed; the last point of ``velocities`` (one list per point) must not move, unless
+    allowed.
+    """
+    goal_joints_problem(robot_joints if settings.joints is None else settings.joints, names,
+                        settings.allow_partial_joints_goal)
+    if not settings.allow_nonzero_velocity_at_trajectory_end:
+        end_velocity_problem(names, velocities[-1] if len(velocities) else ())
+
+
 def prepare_goal(robot, arrays, tolerances, goal_time, settings):
     """
     Return the PreparedGoal of a FollowJointTrajectory goal for ``robot``.
@@ -187,10 +202,7 @@ def prepare_goal(robot, arrays, tolerances, goal_time, settings):
     caps is built on the thread that unpacked it, not on the command path.
     """
     names = arrays[0]
-    goal_joints_problem(robot.joint_names if settings.joints is None else settings.joints,
-                        names, settings.allow_partial_joints_goal)
-    if not settings.allow_nonzero_velocity_at_trajectory_end:
-        end_velocity_problem(names, arrays[3][-1] if len(arrays[3]) else ())
+    controller_problem(robot.joint_names, names, arrays[3], settings)
     trajectory = Trajectory(robot, *arrays)
     defaults = settings.defaults(names)
     notes = ()
@@ -514,5 +526,6 @@ class Simulator:
             self._end_goal(*judged, outcome)
 
 
-__all__ = ['end_velocity_problem', 'goal_start', 'GoalEnded', 'GoalSettings', 'Outcome',
-           'prepare_goal', 'PreparedGoal', 'Sample', 'sample_along', 'Simulator', 'Unreachable']
+__all__ = ['controller_problem', 'end_velocity_problem', 'goal_start', 'GoalEnded',
+           'GoalSettings', 'Outcome', 'prepare_goal', 'PreparedGoal', 'Sample', 'sample_along',
+           'Simulator', 'Unreachable']

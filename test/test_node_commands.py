@@ -123,9 +123,9 @@ def test_a_burst_of_commands_is_applied_in_order_in_one_wake_up(sim):
 def test_warnings_are_throttled_by_kind_so_one_never_hides_another(sim, capfd):
     node, probe = sim(preset='puma560')
     for position in (10.0, 11.0, 12.0):  # clamped, three times within the second
-        node._apply_command(JointState(name=['joint1'], position=[position]))
-    node._apply_command(JointState(name=['nobody', 'joint2'], position=[0.0, 0.1]))
-    node._apply_command(JointState(name=['joint1', 'joint1'], position=[0.0, 0.1]))
+        node.command(['joint1'], [position], 'joint_commands')
+    node.command(['nobody', 'joint2'], [0.0, 0.1], 'joint_commands')
+    node.command(['joint1', 'joint1'], [0.0, 0.1], 'joint_commands')
     probe.spin_for(0.2)
     logged = capfd.readouterr().err
     assert logged.count('joint_commands clamped to the limits: joint1') == 1

@@ -50,9 +50,7 @@ class ForwardCommandController:
         if problem:
             self._node.log.warn(f'{self.name}/commands refused', problem)
             return
-        outcome = self._node.apply(self._node.simulator.command(self.joints, list(values)))
-        if outcome.refusal is not None:
-            self._node.log.warn(f'{self.name}/commands refused', outcome.refusal)
+        self._node.command(self.joints, list(values), f'{self.name}/commands')
 
     def destroy(self):
         """Stop taking commands."""

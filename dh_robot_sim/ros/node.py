@@ -234,19 +234,19 @@ class DhSimNode(Node):
     # ------------------------------------------------------------------ subscriptions
     def _on_command(self, message):
         """Apply a joint_commands JointState, then those already queued behind it."""
-        self._apply_command(message)
+        self.command(message.name, message.position, 'joint_commands')
         # A backlog drains here at the cost of a take each, instead of an executor wake-up.
         for _ in range(COMMAND_QUEUE_DEPTH):
             queued = take_queued(self._command_sub)
             if queued is None:
                 break
-            self._apply_command(queued)
+            self.command(queued.name, queued.position, 'joint_commands')
 
-    def _apply_command(self, message):
-        """Apply a joint_commands JointState, or refuse it whole with a warning."""
-        outcome = self.simulator.command(message.name, message.position)
+    def command(self, names, positions, source):
+        """Command the joints ``names`` to ``positions``; refuse it whole, naming ``source``."""
+        outcome = self.simulator.command(names, positions)
         if outcome.refusal is not None:
-            self._warn('joint_commands refused', outcome.refusal)
+            self._warn(f'{source} refused', outcome.refusal)
         self.apply(outcome)
 
     def _on_target_pose(self, message):

@@ -72,9 +72,10 @@ class StatePublisher:
         if self.broadcasting:
             self.joint_states.publish(state)
             if self.dynamic is not None:
-                dynamic = self._dynamic(q, stamp)  # the last state is kept, read or not
+                # q is the simulator's, never changed in place: kept as is, read or not
+                last, self._last = self._last, (q, stamp.sec + stamp.nanosec * 1e-9)
                 if self.dynamic.get_subscription_count():
-                    self.dynamic.publish(dynamic())
+                    self.dynamic.publish(self._dynamic(q, stamp, last))
         if self.transform.get_subscription_count():
             self.transform.publish(transform_message(transform))
         if wants_manipulability:
@@ -82,26 +83,22 @@ class StatePublisher:
                 Float64(data=robot.manipulability(q, jacobian=jacobian)))
         return stamp
 
-    def _dynamic(self, q, stamp):
+    def _dynamic(self, q, stamp, last):
         """
-        Return a function giving dynamic_joint_states at q: each joint's position and velocity.
+        Return dynamic_joint_states at q: each joint's position and velocity interfaces.
 
-        The velocity is the change since the last state over the time between them (rad/s
-        or m/s; 0 for the first one, and at rest). The state is kept as the last at once.
+        The velocity is the change since ``last`` (q, s) over the time between them (rad/s
+        or m/s; 0 without one, and at rest).
         """
         now = stamp.sec + stamp.nanosec * 1e-9
-        last, self._last = self._last, (np.array(q, dtype=float), now)
-
-        def message():
-            velocity = np.zeros(len(q))
-            if last is not None and len(last[0]) == len(q) and now > last[1]:
-                velocity = (q - last[0]) / (now - last[1])
-            built = DynamicJointState(joint_names=list(self.robot.joint_names))
-            built.header.stamp = stamp
-            built.interface_values = [
-                InterfaceValue(interface_names=['position', 'velocity'],
-                               values=[float(p), float(v)]) for p, v in zip(q, velocity)]
-            return built
+        velocity = np.zeros(len(q))
+        if last is not None and len(last[0]) == len(q) and now > last[1]:
+            velocity = (q - last[0]) / (now - last[1])
+        message = DynamicJointState(joint_names=list(self.robot.joint_names))
+        message.header.stamp = stamp
+        message.interface_values = [
+            InterfaceValue(interface_names=['position', 'velocity'], values=[float(p), float(v)])
+            for p, v in zip(q, velocity)]
         return message
 
 

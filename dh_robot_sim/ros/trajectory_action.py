@@ -38,8 +38,8 @@ from .trajectory_controller_parameters import TrajectoryControllerParameters
 from ..concurrency import LARGE_GOAL_VALUES, MAX_UNPACK_REST, RELEASE_PERIOD
 from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_VALUES, trajectory_size_problem,
                       TrajectoryRefused)
-from ..simulator import end_velocity_problem, goal_start, prepare_goal, Sample
-from ..tolerances import goal_joints_problem, ToleranceRefused, Verdict
+from ..simulator import controller_problem, goal_start, prepare_goal, Sample
+from ..tolerances import ToleranceRefused, Verdict
 
 try:
     from control_msgs.action import FollowJointTrajectory
@@ -203,9 +203,8 @@ class TrajectoryServer:
         except Exception:  # noqa: B902 - a ~/set re-declaring the constraints meanwhile
             return 'the controller is being reconfigured'
         try:
-            goal_joints_problem(settings.joints, names, settings.allow_partial_joints_goal)
-            if not settings.allow_nonzero_velocity_at_trajectory_end:
-                end_velocity_problem(names, velocities[-1] if velocities else ())
+            controller_problem(self._node.simulator.robot.joint_names, names, velocities,
+                               settings)
             goal_start(stamp_seconds(stamp), self._node.now(), times)
         except TrajectoryRefused as refusal:
             return str(refusal)
