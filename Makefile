@@ -37,7 +37,7 @@ $(STAMP): $(REQUIREMENTS)
 INTERFACES := $(VENV)/.interfaces-$(ROS_DISTRO)
 $(INTERFACES): $(STAMP) $(shell find interfaces -type f)
 	paths="" && for check in \
-		'control_msgs:import control_msgs.action; from control_msgs.msg import DynamicJointState' \
+		'control_msgs:import control_msgs.action; from control_msgs.msg import DynamicJointState; from control_msgs.srv import QueryTrajectoryState' \
 		'controller_manager_msgs:from controller_manager_msgs.srv import SwitchController' \
 		'tf2_msgs:from tf2_msgs.msg import TFMessage'; do \
 		if [ -f $@ ] || ! $(VENV)/bin/python -c "$${check#*:}" 2>/dev/null; then \

@@ -331,8 +331,9 @@ def _motion_specs():
                       'joint speed limits (rad/s or m/s, 1e-6 to 1e6): one for all or one per '
                       'joint; 0 = instantaneous', speed, '0', dynamic_typing=True),
         ParameterSpec('controller_name', 'string', 'joint_trajectory_controller',
-                      'serve <controller_name>/follow_joint_trajectory (FollowJointTrajectory) '
-                      'and <controller_name>/controller_state, and take trajectories on '
+                      'serve <controller_name>/follow_joint_trajectory (FollowJointTrajectory), '
+                      '<controller_name>/controller_state and <controller_name>/query_state, '
+                      'and take trajectories on '
                       '<controller_name>/joint_trajectory, as joint_trajectory_controller, '
                       'whose parameters are on its own node; empty: none of them',
                       controller_name, '`joint_trajectory_controller`',

@@ -70,6 +70,49 @@ def sample_along(trajectory, elapsed, start_values, q, last_q, period):
                   trajectory.point_index(elapsed))
 
 
+class Reference(NamedTuple):
+    """
+    The reference of every robot joint at one time, as query_state answers it.
+
+    ``positions``, ``velocities``, ``accelerations``: (dof,) in rad or m, per s and per
+    s^2; ``problem``: why the trajectory was not sampled (None when it was), and then the
+    robot's values now, at rest.
+    """
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+    problem: Optional[str] = None
+
+
+def reference_at(motion, q, at):
+    """
+    Return the Reference that ``motion``'s trajectory gives at ``at`` (s on its clock).
+
+    ``q``: the robot's values now; joints the trajectory does not move hold there, at rest.
+    As joint_trajectory_controller's query_state, a time before the trajectory's start or
+    after its last point, or no trajectory being followed, is not sampled.
+    """
+    positions = np.array(q, dtype=float)
+    velocities, accelerations = np.zeros(len(q)), np.zeros(len(q))
+    trajectory = motion.trajectory
+    if trajectory is None:
+        return Reference(positions, velocities, accelerations,
+                         'no trajectory is being followed')
+    elapsed = at - motion.start
+    if elapsed < 0.0:
+        return Reference(positions, velocities, accelerations, f'{at:.9f} s is before the '
+                         f'start of the trajectory being followed ({motion.start:.9f} s)')
+    if elapsed > trajectory.duration:
+        return Reference(positions, velocities, accelerations, f'{at:.9f} s is after the '
+                         f'last point of the trajectory being followed '
+                         f'({motion.start + trajectory.duration:.9f} s)')
+    joints = trajectory.joints
+    positions[joints], velocities[joints] = trajectory.sample(elapsed, motion.start_values)
+    accelerations[joints] = trajectory.acceleration(elapsed, motion.start_values)
+    return Reference(positions, velocities, accelerations)
+
+
 @dataclass
 class Outcome:
     """
@@ -527,5 +570,5 @@ class Simulator:
 
 
 __all__ = ['controller_problem', 'end_velocity_problem', 'goal_start', 'GoalEnded',
-           'GoalSettings', 'Outcome', 'prepare_goal', 'PreparedGoal', 'Sample', 'sample_along',
-           'Simulator', 'Unreachable']
+           'GoalSettings', 'Outcome', 'prepare_goal', 'PreparedGoal', 'Reference',
+           'reference_at', 'Sample', 'sample_along', 'Simulator', 'Unreachable']

@@ -337,7 +337,7 @@ joint_name = st.one_of(st.sampled_from([f'joint{i}' for i in range(1, 8)]),
 
 def take_trajectory(node, serialized):
     """Give ``node`` a serialized joint_trajectory, as its helper thread does, at once."""
-    node._trajectories.follow(node._trajectories.unpack(serialized))
+    node._trajectories.topics.follow(node._trajectories.topics.unpack(serialized))
 
 
 def spin_until_logged(probe, capfd, words, timeout=10.0):

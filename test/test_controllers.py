@@ -3,6 +3,7 @@
 import textwrap
 
 from control_msgs.action import FollowJointTrajectory
+from control_msgs.srv import QueryTrajectoryState
 from controller_manager_msgs.srv import ListControllers, SwitchController
 from dh_robot_sim import load_preset
 import numpy as np
@@ -64,8 +65,8 @@ def client(cell, context):
     client.close()
 
 
-def call(probe, kind, service, **fields):
-    client = probe.node.create_client(kind, f'controller_manager/{service}')
+def call(probe, kind, service, node='controller_manager', **fields):
+    client = probe.node.create_client(kind, f'{node}/{service}')
     assert probe.spin_until(client.service_is_ready, 20.0), service
     future = client.call_async(kind.Request(**fields))
     assert probe.spin_until(future.done, 10.0), service
@@ -126,6 +127,8 @@ def test_a_forward_controller_switched_in_moves_the_arm_and_refuses_a_wrong_leng
     publisher.publish(Float64MultiArray(data=[float('nan')] + [0.0] * 5))
     probe.spin_for(0.5)
     assert np.allclose(probe.states[-1].position, target, atol=1e-12)
+    query = call(probe, QueryTrajectoryState, 'query_state', node='arm_controller')
+    assert not query.success and query.message == 'the controller is not active'
     assert call(probe, SwitchController, 'switch_controller',
                 activate_controllers=['arm_controller'],
                 deactivate_controllers=['forward_position_controller'],

@@ -16,13 +16,16 @@ REPOSITORY = os.path.normpath(os.path.join(os.path.dirname(__file__), '..'))
 # is the hash that robot_state_publisher's /tf carries. controller_manager_msgs: ros2_control
 # 4.46.0 (jazzy) and 5.16.0 (kilted); DynamicJointState and InterfaceValue: control_msgs
 # 5.8.0 (jazzy) and 6.8.0 (kilted), each package built whole with the venv's colcon and
-# rosidl and read from its share/<package>/<kind>/<Name>.json.
+# rosidl and read from its share/<package>/<kind>/<Name>.json; QueryTrajectoryState, the same
+# file on both branches, built alone from control_msgs' jazzy branch in the same way.
 # The hashes the two distros share, then each one's own.
 SHARED_HASHES = {
     'control_msgs/msg/DynamicJointState':
         'RIHS01_18024c98a62697680f581108eeed40b28fb4542fa0ac5a8e36f56c62b6813d26',
     'control_msgs/msg/InterfaceValue':
         'RIHS01_74a12144ef6b7af67533195cb30f7f607d3301b66950208a72d280695f3e190c',
+    'control_msgs/srv/QueryTrajectoryState':
+        'RIHS01_4a0935dffef18bc5b9e101c9d03d84e681ecd4cebd724b8f11fde008751a325a',
     'controller_manager_msgs/msg/ChainConnection':
         'RIHS01_2daecd1da4b171f48b291c79747657a651eb1ab8821b68e38b1c88c736bba91c',
     'controller_manager_msgs/msg/ControllerManagerActivity':

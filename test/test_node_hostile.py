@@ -15,8 +15,10 @@ import os
 import xml.etree.ElementTree as ElementTree
 
 from action_msgs.srv import CancelGoal
+from builtin_interfaces.msg import Time
 from control_msgs.action import FollowJointTrajectory
 from control_msgs.msg import JointTolerance
+from control_msgs.srv import QueryTrajectoryState
 from controller_manager_msgs.srv import (CleanupController, ConfigureController,
                                          ListControllers, ListControllerTypes,
                                          ListHardwareComponents, ListHardwareInterfaces,
@@ -144,13 +146,16 @@ manager_call = st.tuples(st.just('manager'), st.one_of(
                                'list_hardware_components', 'list_hardware_interfaces',
                                'reload_controller_libraries']), st.just({}))))
 forward_commands = st.tuples(st.just('forward'), st.lists(numbers, max_size=8))
+# The trajectory controller's query_state at any time a Time holds.
+query_state = st.tuples(st.just('query'), st.tuples(st.integers(-2 ** 31, 2 ** 31 - 1),
+                                                    st.integers(0, 2 ** 32 - 1)))
 # Goals at the caps: 2,000 points x 6 joints with velocities and accelerations, with and
 # without 12,000 path and 12,000 goal tolerances; and one past them.
 caps_goal = st.tuples(st.just('caps goal'), st.sampled_from(['points', 'tolerances', 'past']))
 actions = st.lists(st.one_of(set_parameter, repeated_preset, call_service, joint_command,
                              target_pose, trajectory, goal, goal_flood, cancel, obstacles,
                              obstacle_flood, raw_bytes, link_radius, manager_call,
-                             forward_commands, caps_goal),
+                             forward_commands, caps_goal, query_state),
                    min_size=1, max_size=5)
 CONTROLLERS_FILE = f"""\
 controller_manager:
@@ -257,6 +262,8 @@ class Peer(Probe):
         self.checked = 0
         self.manager = {}
         self.forward = self.node.create_publisher(Float64MultiArray, f'{FORWARD}/commands', 10)
+        self.query = self.node.create_client(QueryTrajectoryState,
+                                             f'{CONTROLLERS[0]}/query_state')
 
     def call_manager(self, service, fields):
         """Call a controller_manager service with ``fields``; assert it answers."""
@@ -291,6 +298,11 @@ class Peer(Probe):
             self.call_manager(*detail)
         elif kind == 'forward':
             self.forward.publish(Float64MultiArray(data=detail))
+        elif kind == 'query':
+            assert self.spin_until(self.query.service_is_ready), 'query_state'
+            future = self.query.call_async(QueryTrajectoryState.Request(time=Time(
+                sec=detail[0], nanosec=detail[1])))
+            assert self.spin_until(future.done, ANSWER_TIMEOUT), 'query_state unanswered'
         elif kind == 'parameters':
             request = SetParameters.Request(parameters=[
                 ParameterMessage(name=name, value=value) for name, value in detail])

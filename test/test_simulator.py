@@ -11,7 +11,8 @@ from dh_robot_sim.commands import CommandRefused
 from dh_robot_sim.motion import Trajectory, TrajectoryRefused, velocity_limits
 from dh_robot_sim.robot import MAX_JOINTS
 from dh_robot_sim.simulator import (end_velocity_problem, goal_start, GoalSettings,
-                                    prepare_goal, sample_along, Simulator, Unreachable)
+                                    prepare_goal, reference_at, sample_along, Simulator,
+                                    Unreachable)
 from dh_robot_sim.tolerances import JointsRefused, NO_CHECK, Verdict
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -459,6 +460,35 @@ def test_a_trajectory_is_followed_and_stopped_and_takes_over_a_goal():
     again = sim.follow(partial([(0.5, {'joint1': 0.2})]), 1.0, 'a joint_trajectory')
     assert again.notes == [] and again.moving
     assert run(sim, 1.0) == [] and sim.q[0] == 0.2
+
+
+def test_the_reference_at_a_time_is_the_splines_and_outside_the_trajectory_is_refused():
+    sim = simulator()
+    nothing = reference_at(sim.motion, sim.q, 0.0)
+    assert nothing.problem == 'no trajectory is being followed'
+    np.testing.assert_array_equal(nothing.positions, PUMA.home)
+    sim.follow(partial([(1.0, {'joint2': 0.2}), (3.0, {'joint2': 0.6})],
+                       velocities=[{'joint2': 0.3}, {'joint2': 0.0}]), 10.0, 'a joint_trajectory')
+    # the cubic Hermite segment from (0.2, 0.3 rad/s) to (0.6, 0 rad/s) over h = 2 s, halfway:
+    # (p0 + p1) / 2 + h (v0 - v1) / 8, 3 (p1 - p0) / (2 h) - (v0 + v1) / 4, (v1 - v0) / h
+    halfway = reference_at(sim.motion, sim.q, 12.0)
+    assert halfway.problem is None
+    np.testing.assert_allclose([halfway.positions[1], halfway.velocities[1],
+                                halfway.accelerations[1]], [0.475, 0.225, -0.15],
+                               rtol=0.0, atol=1e-12)
+    held = [0, 2, 3, 4, 5]  # the joints it does not move: where they are, at rest
+    np.testing.assert_array_equal(halfway.positions[held], sim.q[held])
+    assert not np.any(halfway.velocities[held]) and not np.any(halfway.accelerations[held])
+    at_point = reference_at(sim.motion, sim.q, 11.0)
+    np.testing.assert_allclose([at_point.positions[1], at_point.velocities[1]], [0.2, 0.3],
+                               rtol=0.0, atol=1e-12)
+    assert reference_at(sim.motion, sim.q, 13.0).positions[1] == 0.6
+    assert reference_at(sim.motion, sim.q, 9.5).problem == (
+        '9.500000000 s is before the start of the trajectory being followed (10.000000000 s)')
+    late = reference_at(sim.motion, sim.q, 13.5)
+    assert late.problem == ('13.500000000 s is after the last point of the trajectory being '
+                            'followed (13.000000000 s)')
+    np.testing.assert_array_equal(late.positions, sim.q)
 
 
 def test_stopping_a_trajectory_ends_a_goal_and_leaves_a_paced_command_alone():

@@ -399,3 +399,42 @@ def test_controller_state_goes_out_at_the_update_rate_at_rest_too(moveit):
     last = moveit.states[-1]
     np.testing.assert_array_equal(last.reference.positions, PUMA.home)
     np.testing.assert_array_equal(last.error.positions, [0.0] * PUMA.dof)
+
+
+def query_state(client, at):
+    """Return the controller's query_state answer for ``at`` (s on the node's clock)."""
+    from control_msgs.srv import QueryTrajectoryState
+    service = client.node.create_client(QueryTrajectoryState, f'{CONTROLLER}/query_state')
+    assert client.probe.spin_until(service.service_is_ready, 20.0)
+    future = service.call_async(QueryTrajectoryState.Request(time=duration(at)))
+    assert client.probe.spin_until(future.done, 10.0)
+    client.node.destroy_client(service)
+    return future.result()
+
+
+def test_query_state_samples_the_goal_being_followed_and_refuses_outside_it(moveit):
+    now = moveit.node.get_clock().now().nanoseconds * 1e-9
+    at_rest = query_state(moveit, now)
+    assert not at_rest.success and at_rest.message == 'no trajectory is being followed'
+    assert list(at_rest.name) == list(PUMA.joint_names)
+    np.testing.assert_array_equal(at_rest.position, PUMA.home)
+    np.testing.assert_array_equal(at_rest.velocity, [0.0] * PUMA.dof)
+    # stamped, so that the segment between the two points lies at known times on the clock
+    q1, q2 = np.radians([10, -20, 30, 0, 20, 0]), np.radians([30, -40, 40, 20, 40, 60])
+    goal = goal_of(PUMA.joint_names, [(1.0, q1, [], []), (3.0, q2, [], [])])
+    stamp = now + 0.5
+    goal.trajectory.header.stamp = duration(stamp)
+    handle = moveit.send(goal)
+    assert moveit.probe.spin_until(lambda: moveit.probe.states and not np.allclose(
+        moveit.probe.states[-1].position, PUMA.home))
+    between = query_state(moveit, stamp + 2.5)  # 3/4 of the way from q1 to q2, linear
+    assert between.success, between.message
+    np.testing.assert_allclose(between.position, q1 + 0.75 * (q2 - q1), rtol=0.0, atol=1e-9)
+    np.testing.assert_allclose(between.velocity, (q2 - q1) / 2.0, rtol=0.0, atol=1e-9)
+    np.testing.assert_array_equal(between.acceleration, [0.0] * PUMA.dof)
+    after = query_state(moveit, stamp + 3.5)
+    assert not after.success and 'after the last point' in after.message
+    before = query_state(moveit, now - 10.0)
+    assert not before.success and 'before the start' in before.message
+    status, result = moveit.result(handle)
+    assert status == GoalStatus.STATUS_SUCCEEDED, result.error_string

@@ -1,15 +1,16 @@
 """
-Trajectories in: joint_trajectory, and FollowJointTrajectory with controller_state.
+Trajectories in: FollowJointTrajectory goals, as the trajectory controller's action.
 
 FollowJointTrajectory has joint_trajectory_controller's semantics; the following and the
 judging are the simulator's (dh_robot_sim.simulator), and this adapter turns messages into
-its calls and its GoalEnded into results.
+its calls and its GoalEnded into results. The JointTrajectory topics are TrajectoryTopics',
+controller_state and query_state ControllerState's; all three run on one helper thread,
+the controller's node ``/<controller>``.
 
-Both come in on a helper thread (``_dh_sim_node_trajectories``), so that unpacking a large
-trajectory or goal never holds up the command path; every decision is made on the node's
-thread: a trajectory or goal is handed there to start, and a goal ends there, when the
-motion finds it done, out of tolerance, cancelled, or taken over. The helper then reports
-the outcome.
+Goals come in on that thread, so that unpacking a large goal never holds up the command
+path; every decision is made on the node's thread: a goal is handed there to start, and
+ends there, when the motion finds it done, out of tolerance, cancelled, or taken over. The
+helper then reports the outcome.
 
 A goal that cannot be followed (unknown, missing or repeated joints, sizes, NaN, times,
 bounds, no points, effort, a last point that moves, an end in the past) is rejected in the
@@ -19,41 +20,33 @@ defaults, with a warning.
 """
 
 import threading
-import time
 
-from builtin_interfaces.msg import Duration
-import numpy as np
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
-from trajectory_msgs.msg import JointTrajectory
 
-from .compat import quiet_publisher, quiet_subscription, take_queued
-from .conversions import stamp_seconds, trajectory_arrays, trajectory_point_count, unpacked
+from .controller_state import ControllerState, duration_message, in_robot_order
+from .conversions import stamp_seconds, trajectory_arrays
 from .helper import HelperThread, MemoryRelease
 from .lifecycle import shortened
 from .parameter_server import ParameterServer
-from .qos import DEFAULT_DEPTH
 from .trajectory_controller_parameters import TrajectoryControllerParameters
-from ..concurrency import LARGE_GOAL_VALUES, MAX_UNPACK_REST, RELEASE_PERIOD
-from ..motion import (MAX_TRAJECTORY_BYTES, MAX_TRAJECTORY_VALUES, trajectory_size_problem,
-                      TrajectoryRefused)
-from ..simulator import controller_problem, goal_start, prepare_goal, Sample
+from .trajectory_topics import TrajectoryTopics
+from ..concurrency import LARGE_GOAL_VALUES, RELEASE_PERIOD
+from ..motion import MAX_TRAJECTORY_VALUES, trajectory_size_problem, TrajectoryRefused
+from ..simulator import goal_start, prepare_goal
 from ..tolerances import ToleranceRefused, Verdict
 
 try:
     from control_msgs.action import FollowJointTrajectory
-    from control_msgs.msg import JointTrajectoryControllerState
 except ImportError:  # a bare PyPI environment: make build was not run (interfaces/README.md)
     FollowJointTrajectory = None
 
 Result = FollowJointTrajectory.Result if FollowJointTrajectory is not None else None
-READERS_WATCH = 0.5  # s between two looks for controller_state's readers
 MAX_OPEN_GOALS = 8  # accepted goals not yet reported: a flood is rejected beyond these
 RESULT_TIMEOUT = 30  # s that a goal's result is kept for a client to ask for it
 # A burst of goal or cancel requests from several clients waits here, not dropped at 10.
 REQUESTS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-EMPTY = 'a JointTrajectory with no points'
 # how each Verdict ends a goal: the handle's method
 OUTCOMES = {'succeeded': 'succeed', 'aborted': 'abort', 'canceled': 'canceled'}
 
@@ -84,174 +77,56 @@ class TrajectoryServer:
     Take trajectories into ``node``: from topics, and as goals of a controller.
 
     ``topics``: JointTrajectory topics; given ``controller_name``, also
-    ``<controller_name>/follow_joint_trajectory`` and ``<controller_name>/controller_state``.
+    ``<controller_name>/follow_joint_trajectory``, ``<controller_name>/controller_state``
+    and ``<controller_name>/query_state``.
 
     ``node`` provides simulator (the Simulator), apply(outcome), now(), log and
     follow_trajectory_arrays(arrays, stamp, what); ``handoff`` runs work on its thread;
-    ``log(kind, detail)`` warns; ``parameters``: the controller's (None without one).
+    ``log(kind, detail)`` warns. ``parameters``: the controller's (None without one).
     """
 
     def __init__(self, node, topics, controller_name, handoff, log):
         self._node = node
         self._handoff = handoff
         self._log = log
-        self._lock = threading.Lock()  # guards _goals, read by the helper
+        self._lock = threading.Lock()  # guards _goals and _prepared, read by the helper
         self._goals = {}  # goal id bytes -> Goal, until reported
         self._prepared = {}  # id(goal request) -> (the request, (PreparedGoal, start)), accepted
         self._release_due = False  # a large goal was let go of: hand its memory back
         self._release = MemoryRelease(RELEASE_PERIOD)
-        self._pending = None  # the newest topic trajectory, unpacked, for the node's thread
-        self._unpack_cost = 0.0  # s the last unpacking took, and when it ended (monotonic)
-        self._unpacked_at = 0.0
         # the trajectory controller's own node, with its parameters, as in ros2_control
-        self._controller_name = controller_name
+        self.name = controller_name
         self._helper = HelperThread(node, 'trajectories', name=controller_name or None)
-        self.parameters = self._parameter_server = None
-        if controller_name:
-            self.parameters = TrajectoryControllerParameters(self._helper.node,
-                                                             node.robot.joint_names)
-            for words in self.parameters.ignored:
-                node.get_logger().warning(shortened(
-                    f'{controller_name}: {words}; the simulator goes on as it can'))
-            self._parameter_server = ParameterServer(self._helper.node, lambda text: log(
-                'parameter request refused', text), start=False)
+        self.parameters = self._parameter_server = self.state = self._server = None
         # False while the trajectory controller is not active: its goals are rejected and
         # its topic is not followed, as an inactive JTC does
         self.controller_active = True
-        for topic in topics:
-            # The node's own name for it: the helper takes no remapping of its own.
-            taken = [None]
-            controllers = bool(controller_name) and topic.startswith(f'{controller_name}/')
-            taken[0] = self._helper.node.create_subscription(
-                JointTrajectory, node.resolve_topic_name(topic),
-                lambda serialized, taken=taken, controllers=controllers: self._take(
-                    serialized, taken[0], controllers),
-                DEFAULT_DEPTH, raw=True, **quiet_subscription())
-        self._server = None
-        self._state_pub = None
-        if controller_name:
-            self._server = ActionServer(
-                self._helper.node, FollowJointTrajectory,
-                node.resolve_topic_name(f'{controller_name}/follow_joint_trajectory'),
-                self._execute, goal_callback=self._goal,
-                handle_accepted_callback=self._accepted, cancel_callback=self._cancel,
-                result_timeout=RESULT_TIMEOUT, goal_service_qos_profile=REQUESTS,
-                cancel_service_qos_profile=REQUESTS)
-            self._state_pub = node.create_publisher(
-                JointTrajectoryControllerState, f'{controller_name}/controller_state',
-                DEFAULT_DEPTH, **quiet_publisher())
-            self._feedback_timer = self._helper.node.create_timer(
-                1.0 / self.parameters.value('action_monitor_rate'), self._publish_feedback)
+        self.topics = TrajectoryTopics(node, self._helper.node, topics, self, handoff, log)
+        if not controller_name:
+            return
+        self.parameters = TrajectoryControllerParameters(self._helper.node,
+                                                         node.robot.joint_names)
+        for words in self.parameters.ignored:
+            node.get_logger().warning(shortened(
+                f'{controller_name}: {words}; the simulator goes on as it can'))
+        self._parameter_server = ParameterServer(self._helper.node, lambda text: log(
+            'parameter request refused', text), start=False)
+        self._server = ActionServer(
+            self._helper.node, FollowJointTrajectory,
+            node.resolve_topic_name(f'{controller_name}/follow_joint_trajectory'),
+            self._execute, goal_callback=self._goal,
+            handle_accepted_callback=self._accepted, cancel_callback=self._cancel,
+            result_timeout=RESULT_TIMEOUT, goal_service_qos_profile=REQUESTS,
+            cancel_service_qos_profile=REQUESTS)
+        self.state = ControllerState(node, self._helper, self, handoff, log)
+        self._feedback_timer = self._helper.node.create_timer(
+            1.0 / self.parameters.value('action_monitor_rate'), self._publish_feedback)
 
     def start(self):
         """Start taking trajectories and goals, once the node has a robot to move."""
         self._helper.start()
         if self._parameter_server is not None:
             self._parameter_server.start()
-
-    def _take(self, serialized, subscription, controllers=False):
-        """
-        Unpack a JointTrajectory (helper thread) and hand it to the node's thread.
-
-        ``controllers``: it came on the trajectory controller's topic, which an inactive
-        controller does not follow.
-
-        Each replaces the one before, so of a backlog only the newest is unpacked, and of
-        those unpacked while the node's thread was busy only the newest is followed. After
-        an unpacking this thread rests as long as it took, so that a stream of large ones
-        leaves the interpreter to the command path half the time.
-        """
-        if controllers and not self.controller_active:
-            self._log('joint_trajectory ignored', 'the trajectory controller is not active')
-            return
-        rest = self._unpack_cost - (time.monotonic() - self._unpacked_at)
-        if rest > 0.0:
-            time.sleep(min(rest, MAX_UNPACK_REST))
-        for _ in range(DEFAULT_DEPTH):
-            newer = take_queued(subscription)
-            if newer is None:
-                break
-            serialized = newer
-        begun = time.monotonic()
-        unpacked = self.unpack(serialized)
-        self._unpacked_at = time.monotonic()
-        self._unpack_cost = self._unpacked_at - begun
-        if unpacked is None:
-            return
-        if controllers:
-            refusal = self._controller_refusal(unpacked)
-            if refusal:
-                self._log(f'{self._controller_name}/joint_trajectory refused', refusal)
-                return
-        with self._lock:
-            waiting, self._pending = self._pending is not None, unpacked
-        if not waiting:
-            self._handoff.hand(self._follow_pending)
-
-    def _controller_refusal(self, unpacked):
-        """
-        Return why the trajectory controller's topic refuses ``unpacked``, or None.
-
-        What JTC's validation refuses on its topic as in a goal: no points, joints it does
-        not move (or some of them missing), a last point that moves, an end in the past.
-        """
-        if unpacked is EMPTY:
-            return 'no points'
-        (names, times, positions, velocities, accelerations), stamp = unpacked
-        try:
-            settings = self.parameters.goal_settings()
-        except Exception:  # noqa: B902 - a ~/set re-declaring the constraints meanwhile
-            return 'the controller is being reconfigured'
-        try:
-            controller_problem(self._node.simulator.robot.joint_names, names, velocities,
-                               settings)
-            goal_start(stamp_seconds(stamp), self._node.now(), times)
-        except TrajectoryRefused as refusal:
-            return str(refusal)
-        return None
-
-    def unpack(self, serialized):
-        """
-        Return a serialized JointTrajectory as (arrays, stamp), EMPTY, or None if refused.
-
-        One refused for its size is refused, with a warning, before it is unpacked.
-        """
-        if len(serialized) > MAX_TRAJECTORY_BYTES:
-            self._log('joint_trajectory refused', f'{len(serialized):,} bytes, more than the '
-                      f'{MAX_TRAJECTORY_BYTES:,} a trajectory may have')
-            return None
-        points = trajectory_point_count(serialized)
-        if points is None:
-            self._log('joint_trajectory refused', 'not a JointTrajectory in CDR')
-            return None
-        problem = trajectory_size_problem(points)
-        if problem:
-            self._log('joint_trajectory refused', problem)
-            return None
-        message = unpacked(serialized, JointTrajectory)
-        if message is None:
-            self._log('joint_trajectory refused', 'not a trajectory_msgs/JointTrajectory of '
-                      'this ROS release in CDR')
-            return None
-        if not message.points:
-            return EMPTY
-        return trajectory_arrays(message), message.header.stamp
-
-    def _follow_pending(self):
-        with self._lock:
-            pending, self._pending = self._pending, None
-        if pending is not None:
-            self.follow(pending)
-
-    def follow(self, unpacked):
-        """Follow an unpacked trajectory, or stop for EMPTY (node's thread)."""
-        if unpacked is EMPTY:
-            self._node.apply(self._node.simulator.stop_following(
-                'a joint_trajectory with no points'))
-            self._node.log.info('joint_trajectory with no points', 'stopped')
-        elif unpacked is not None:
-            arrays, stamp = unpacked
-            self._node.follow_trajectory_arrays(arrays, stamp, 'a joint_trajectory message')
 
     # ------------------------------------------------------------ helper thread
     def _goal(self, request):
@@ -375,12 +250,12 @@ class TrajectoryServer:
         joints = list(self.parameters.value('joints'))
         try:
             order = [robot.joint_index[name] for name in joints]
-            reference, velocity, acceleration, measured = _in_robot_order(sample, q)
+            reference, velocity, acceleration, measured = in_robot_order(sample, q)
         except (KeyError, IndexError, ValueError):
             return None
         feedback = FollowJointTrajectory.Feedback(joint_names=joints)
         feedback.header.stamp = self._helper.node.get_clock().now().to_msg()
-        since = _duration(sample.time_from_start)
+        since = duration_message(sample.time_from_start)
         for point, positions, velocities, accelerations in (
                 (feedback.desired, reference, velocity, acceleration),
                 (feedback.actual, q, measured, None),
@@ -428,61 +303,13 @@ class TrajectoryServer:
         if outcome.feedback is not None:
             goal, sample = outcome.feedback
             goal.feedback = (sample, simulator.q.copy(), simulator.robot)
-        sample = outcome.sample
-        if (sample is not None and self._state_pub is not None
-                and self._state_pub.get_subscription_count()):
-            self._state_pub.publish(self._state(sample))
+        if self.state is not None:
+            self.state.observe(outcome.sample)
 
     def publish_state_at(self, update_rate):
-        """
-        Publish controller_state at ``update_rate`` (Hz) at rest too, as JTC does.
-
-        Only while someone reads it: a look twice a second starts and stops the timer, so
-        that a node nobody reads wakes no more often than before.
-        """
-        if self._state_pub is None:
-            return
-        self._update_rate, self._rest_timer = update_rate, None
-        self._readers_watch = self._node.create_timer(READERS_WATCH, self._watch_readers)
-
-    def _watch_readers(self):
-        read = self.controller_active and self._state_pub.get_subscription_count() > 0
-        if read and self._rest_timer is None:
-            self._rest_timer = self._node.create_timer(1.0 / self._update_rate,
-                                                       self._state_at_rest)
-        elif not read and self._rest_timer is not None:
-            self._node.destroy_timer(self._rest_timer)
-            self._rest_timer = None
-
-    def _state_at_rest(self):
-        """Publish controller_state of a robot holding still, while active and read."""
-        node = self._node
-        if (not self.controller_active or node.simulator.motion.moving
-                or not self._state_pub.get_subscription_count()):
-            return
-        q = node.simulator.q
-        still = np.zeros(len(q))
-        self._state_pub.publish(self._state(Sample(np.arange(len(q)), q, still, q, still)))
-
-    def _state(self, sample):
-        """Return controller_state of the controller's joints, in its order, as JTC has it."""
-        simulator = self._node.simulator
-        q, robot = simulator.q, simulator.robot
-        joints = [name for name in self.parameters.value('joints') if name in robot.joint_index]
-        order = [robot.joint_index[name] for name in joints]
-        reference, velocity, acceleration, measured = _in_robot_order(sample, q)
-        state = JointTrajectoryControllerState(joint_names=joints, speed_scaling_factor=1.0)
-        state.header.stamp = self._node.get_clock().now().to_msg()
-        since = _duration(sample.time_from_start)
-        for point, positions, velocities in (
-                (state.reference, reference, velocity), (state.feedback, q, measured),
-                (state.error, reference - q, velocity - measured),
-                (state.output, q, measured)):
-            point.positions = positions[order].tolist()
-            point.velocities = velocities[order].tolist()
-            point.time_from_start = since
-        state.reference.accelerations = acceleration[order].tolist()
-        return state
+        """Publish controller_state at ``update_rate`` (Hz) at rest too, while it is read."""
+        if self.state is not None:
+            self.state.publish_at(update_rate)
 
     def destroy(self):
         """Abort the running goal, stop the helper's thread, destroy the server."""
@@ -493,29 +320,6 @@ class TrajectoryServer:
         if stopped and self._server is not None:
             self._server.destroy()
         return stopped
-
-
-def _in_robot_order(sample, q):
-    """
-    Return (reference, its velocity, its acceleration, measured velocity) per robot joint.
-
-    A Sample gives them for the joints its trajectory moves; the others hold at ``q``.
-    """
-    reference = np.array(q, dtype=float)
-    reference[sample.joints] = sample.desired
-    velocity, acceleration, measured = (np.zeros(len(q)) for _ in range(3))
-    velocity[sample.joints] = sample.desired_velocity
-    if sample.desired_acceleration is not None:
-        acceleration[sample.joints] = sample.desired_acceleration
-    measured[sample.joints] = sample.actual_velocity
-    return reference, velocity, acceleration, measured
-
-
-def _duration(seconds):
-    """Return builtin_interfaces/Duration of ``seconds`` (s >= 0)."""
-    seconds = max(float(seconds), 0.0)
-    whole = int(seconds)
-    return Duration(sec=whole, nanosec=min(int((seconds - whole) * 1e9), 999_999_999))
 
 
 __all__ = ['actions_available', 'Goal', 'TrajectoryServer']

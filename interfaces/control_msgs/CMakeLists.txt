@@ -22,6 +22,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   msg/JointComponentTolerance.msg
   msg/JointTolerance.msg
   msg/JointTrajectoryControllerState.msg
+  srv/QueryTrajectoryState.srv
   "${CMAKE_CURRENT_SOURCE_DIR}/${CONTROL_MSGS_RELEASE}:action/FollowJointTrajectory.action"
   DEPENDENCIES action_msgs builtin_interfaces geometry_msgs std_msgs trajectory_msgs
 )

@@ -3,7 +3,8 @@
   <name>control_msgs</name>
   <version>0.0.1</version>
   <description>
-    The part of control_msgs that dh_sim_node uses (FollowJointTrajectory and its messages, and
+    The part of control_msgs that dh_sim_node uses (FollowJointTrajectory and its messages,
+    QueryTrajectoryState, and
     DynamicJointState for joint_state_broadcaster),
     built for the PyPI route only; a desktop install uses the distro's control_msgs.
   </description>
