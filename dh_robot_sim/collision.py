@@ -206,16 +206,46 @@ def segment_cylinder_distance(start, end, radius, half_height):
     start, end = np.broadcast_to(start, shape + (3,)), np.broadcast_to(end, shape + (3,))
     radius = np.broadcast_to(np.asarray(radius, dtype=float), shape)
     half_height = np.broadcast_to(np.asarray(half_height, dtype=float), shape)
-    d = end - start
+    u, v, minor = _projection_axes(end - start, radius, shape)
+    outward, to_rims = _rim_normals(start, end, radius, half_height, u, shape)
+    arcs = _swept_rim_normals(start, radius, half_height, u, v, minor, shape)
+    z = np.broadcast_to(np.array([0.0, 0.0, 1.0]), shape + (1, 3))
+    horizontal = np.concatenate([outward, np.zeros(shape + (2, 1))], axis=-1)
+    normals = np.concatenate([z, u[..., None, :], horizontal, to_rims.reshape(shape + (4, 3)),
+                              arcs], axis=-2)
+    normals = np.concatenate([normals, -normals], axis=-2)  # (..., 28, 3)
+    lowest = np.minimum(_dot(normals, start[..., None, :]), _dot(normals, end[..., None, :]))
+    bounds = (lowest - radius[..., None] * np.hypot(normals[..., 0], normals[..., 1])
+              - half_height[..., None] * np.abs(normals[..., 2]))
+    return np.fmax.reduce(bounds, axis=-1)  # nan: a direction undefined here
+
+
+def _projection_axes(d, radius, shape):
+    """
+    Return (u, v, minor) of a segment along ``d`` beside a cylinder of ``radius`` (m).
+
+    u: horizontal and normal to d (x when d is vertical); v = d x u / |d|, v_z >= 0; minor:
+    the half-axis along v of a cap's ellipse seen along d. nan for a point.
+    """
     across, length = np.hypot(d[..., 0], d[..., 1]), np.sqrt(_dot(d, d))
     upright = across <= ALONG
-    # u: horizontal and normal to d (x when d is vertical); v = d x u / |d|, v_z >= 0
     u = np.zeros(shape + (3,))
     u[..., 0] = np.where(upright, 1.0, -d[..., 1] / np.where(upright, 1.0, across))
     u[..., 1] = np.where(upright, 0.0, d[..., 0] / np.where(upright, 1.0, across))
     with np.errstate(invalid='ignore', divide='ignore'):
         v = np.cross(d, u) / length[..., None]  # nan for a point, whose n are all below
         minor = radius * np.abs(d[..., 2]) / length
+    return u, v, minor
+
+
+def _rim_normals(start, end, radius, half_height, u, shape):
+    """
+    Return (outward, to_rims): the side's normals at each end, and normals to its rims.
+
+    outward: (..., 2, 2), each end's horizontal direction from the axis (for one on it,
+    along d at the start, against it at the end); to_rims: (..., 2, 2, 3), from the points
+    of the top and bottom rims nearest each end, to the end (nan for an end on a rim).
+    """
     ends = np.stack([start, end], axis=-2)  # (..., 2, 3)
     # each end's direction from the axis; on it, one along d (start) or against it (end)
     along = np.stack([u[..., 1], -u[..., 0]], axis=-1)[..., None, :] * _START_END
@@ -230,6 +260,17 @@ def segment_cylinder_distance(start, end, radius, half_height):
     with np.errstate(invalid='ignore', divide='ignore'):
         to_rims = to_rims / np.max(np.abs(to_rims), axis=-1, keepdims=True)  # no underflow
         to_rims = to_rims / np.sqrt(_dot(to_rims, to_rims))[..., None]  # nan: on a rim
+    return outward, to_rims
+
+
+def _swept_rim_normals(start, radius, half_height, u, v, minor, shape):
+    """
+    Return (..., 6, 3) candidate normals to a rim swept along d, each normal to d.
+
+    Along d the cylinder projects to the hull of two ellipses and the segment to a point:
+    an ellipse's normal at the point of its outer half nearest it, and, for d level, where
+    the ellipses are flat, from an end of one.
+    """
     # the projection along d: the ends at (a, b); the caps' centres at (0, +-half_height v_z)
     a, b = _dot(u, start), _dot(v, start)
     lift = half_height * v[..., 2]
@@ -250,16 +291,7 @@ def segment_cylinder_distance(start, end, radius, half_height):
     normal_u = np.concatenate([normal_u, corners[..., 0].reshape(shape + (4,))], axis=-1)
     normal_v = np.concatenate([normal_v, (corners[..., 1] * _START_END).reshape(shape + (4,))],
                               axis=-1)
-    arcs = normal_u[..., None] * u[..., None, :] + normal_v[..., None] * v[..., None, :]
-    z = np.broadcast_to(np.array([0.0, 0.0, 1.0]), shape + (1, 3))
-    horizontal = np.concatenate([outward, np.zeros(shape + (2, 1))], axis=-1)
-    normals = np.concatenate([z, u[..., None, :], horizontal, to_rims.reshape(shape + (4, 3)),
-                              arcs], axis=-2)
-    normals = np.concatenate([normals, -normals], axis=-2)  # (..., 28, 3)
-    lowest = np.minimum(_dot(normals, start[..., None, :]), _dot(normals, end[..., None, :]))
-    bounds = (lowest - radius[..., None] * np.hypot(normals[..., 0], normals[..., 1])
-              - half_height[..., None] * np.abs(normals[..., 2]))
-    return np.fmax.reduce(bounds, axis=-1)  # nan: a direction undefined here
+    return normal_u[..., None] * u[..., None, :] + normal_v[..., None] * v[..., None, :]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -577,8 +609,8 @@ class CollisionChecker:
         elif not lead:
             local, row = self._local(ends), slice(None)
         else:  # every configuration's pairs in a row: (2, 9, configurations * pairs)
-            local = self._local(ends).reshape(-1, 2, 9, rows).transpose(1, 2, 0, 3)
-            local = local.reshape(2, 9, -1)
+            local = self._local(ends).reshape(-1, 2, 9, rows).transpose(1, 2, 0, 3).reshape(
+                2, 9, -1)
             row = np.tile(np.arange(rows), local.shape[-1] // rows)
         half, less = self._half[:, row], self._less[row]
         bound = _box_bound(local[0], local[1], half, self._half_rolled[:, row])
@@ -587,9 +619,8 @@ class CollisionChecker:
         if exact:
             near = np.ones(bound.shape, dtype=bool)
         else:
-            if chosen is None:
-                bounds = bound
-            else:
+            bounds = bound
+            if chosen is not None:
                 bounds = np.full(values.shape, np.inf)
                 bounds[chosen] = bound
             threshold = self._threshold(known, bounds.reshape(lead + (rows,))[
@@ -598,26 +629,36 @@ class CollisionChecker:
                 threshold = np.reshape(threshold, -1)[chosen // rows]
             near = picked <= threshold
         if near.any():
-            # measured: a bound above 0 (for boxes and spheres; a cylinder's box's, any)
-            at = np.flatnonzero(near & (bound > 0.0))
-            if len(at):
-                start = local[0, :3][:, at]
-                picked[at] = _box_gap(start, local[1, :3][:, at] - start,
-                                      half[:, at]) - less[at]
-            if self._cylinders:
-                at = np.flatnonzero(near & self._is_cylinder[row])
-                if not exact:  # by its bounding box's gap too
-                    at = at[picked[at] <= (threshold if chosen is None else threshold[at])]
-                if len(at):
-                    within = local[:, :3][..., at].transpose(0, 2, 1)  # (2, n, 3)
-                    picked[at] = segment_cylinder_distance(
-                        within[0], within[1], self._cylinder_radius[row][at],
-                        self._cylinder_half[row][at]) - self._radius
+            self._measure(picked, near, bound, local, (half, less, row),
+                          None if exact else np.broadcast_to(threshold, picked.shape))
         if chosen is not None:
             values[chosen] = picked
             picked = values
         if not every:
             out[..., self._self_floor:] = picked.reshape(lead + (rows,))
+
+    def _measure(self, picked, near, bound, local, rows, limit):
+        """
+        Write into ``picked`` the distances (m) of the pairs ``near`` marks, measured.
+
+        A box's or sphere's when ``bound`` is above 0, a cylinder's when its box's gap is not
+        above ``limit`` (None: any); ``rows``: the pairs' (half extents, radii less, rows).
+        """
+        half, less, row = rows
+        at = np.flatnonzero(near & (bound > 0.0))
+        if len(at):
+            start = local[0, :3][:, at]
+            picked[at] = _box_gap(start, local[1, :3][:, at] - start, half[:, at]) - less[at]
+        if not self._cylinders:
+            return
+        at = np.flatnonzero(near & self._is_cylinder[row])
+        if limit is not None:
+            at = at[picked[at] <= limit[at]]
+        if len(at):
+            within = local[:, :3][..., at].transpose(0, 2, 1)  # (2, n, 3)
+            picked[at] = segment_cylinder_distance(
+                within[0], within[1], self._cylinder_radius[row][at],
+                self._cylinder_half[row][at]) - self._radius
 
     def _local(self, ends):
         """Return every pair's segment in its solid's frame, (..., 2, 9, pairs), as rolled."""
