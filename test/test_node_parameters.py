@@ -172,6 +172,24 @@ def test_bad_max_joint_velocity_at_start_up_is_one_line(context):
                                 '(give one for all, or one per joint)')
 
 
+def test_a_build_that_fails_after_its_helpers_were_made_leaves_none_in_the_graph():
+    # the trajectory controller's node is made, then refuses its constraint: the node's
+    # build raises with that node and its parameter services' made and not yet started
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, args=['dh_sim_node', '--ros-args', '-p',
+                                  'joint_trajectory_controller:constraints.goal_time:=-1.0'])
+    try:
+        witness = rclpy.create_node('witness', context=ctx)
+        with pytest.raises(StartupError) as error:
+            DhSimNode(context=ctx)
+        assert 'joint_trajectory_controller: constraints.goal_time' in str(error.value)
+        names = witness.get_node_names()
+        assert names == ['witness'], names
+        witness.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
 @pytest.mark.parametrize('preset', ['default', 'puma560', 'example1', 'example2', 'example3'])
 def test_params_file_through_rcl_gives_exactly_the_preset(preset):
     path = os.path.join(os.path.dirname(__file__), '..', 'config', f'{preset}.yaml')

@@ -14,6 +14,7 @@ import gc
 import queue
 import threading
 import time
+import weakref
 
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -22,6 +23,7 @@ from .lifecycle import FailureReport, spin_resiliently
 
 STOP_WAIT = 0.2  # s between a waiting caller's looks at whether to give up
 STOP_JOIN = 0.5  # s that stop() waits for a callback in progress to end
+_UNSTOPPED = weakref.WeakSet()  # every HelperThread made and not yet stopped
 
 
 class HelperStopped(Exception):
@@ -37,6 +39,7 @@ class HelperThread:
     """
 
     def __init__(self, node, role, name=None):
+        self.parent = node
         self.stopping = threading.Event()
         # a named one keeps its name under the command line's __node:= (launch_ros always
         # gives one), which would rename every node of the process: rcl takes a node's own
@@ -53,6 +56,7 @@ class HelperThread:
         self._executor.add_node(self.node)
         self._report = FailureReport(node.get_logger())
         self._thread = _HelperSpin(target=self._spin, name=role, daemon=True)
+        _UNSTOPPED.add(self)
 
     def start(self):
         """Start spinning, once the helper's services are created."""
@@ -91,6 +95,7 @@ class HelperThread:
         left to end with the process (see helpers_alive).
         """
         self.stopping.set()
+        _UNSTOPPED.discard(self)
         if self._thread.ident is not None:  # started
             self._wake.trigger()
             self._thread.join(STOP_JOIN)
@@ -158,6 +163,20 @@ class MemoryRelease:
         self._trim(0)
 
 
+def stop_helpers_of(node):
+    """
+    Stop every helper of ``node`` not stopped yet, theirs first; return True if all ended.
+
+    What a constructor made before it raised is left to no one else: its nodes would be
+    destroyed by the collector once rclpy has shut down.
+    """
+    stopped = True
+    for helper in [helper for helper in list(_UNSTOPPED) if helper.parent is node]:
+        stopped = stop_helpers_of(helper.node) and stopped
+        stopped = helper.stop() and stopped
+    return stopped
+
+
 def helpers_alive():
     """
     Return True if a helper's thread still runs: one busy past STOP_JOIN, or never stopped.
@@ -219,4 +238,4 @@ class Handoff:
 
 
 __all__ = ['Handoff', 'helpers_alive', 'HelperStopped', 'HelperThread', 'Later',
-           'MemoryRelease', 'STOP_JOIN', 'STOP_WAIT']
+           'MemoryRelease', 'STOP_JOIN', 'STOP_WAIT', 'stop_helpers_of']

@@ -20,7 +20,7 @@ from .collision_monitor import CollisionMonitor
 from .compat import guard_clock, quiet_publisher, quiet_subscription, take_queued
 from .controllers import Controllers, ControllersFile
 from .conversions import stamp_seconds
-from .helper import Handoff, Later
+from .helper import Handoff, Later, stop_helpers_of
 from .lifecycle import init_or_report, run_node, shortened, ThrottledLog
 from .marker_publisher import MarkerPublisher
 from .node_parameters import NodeParameters
@@ -288,6 +288,7 @@ class DhSimNode(Node):
             if getattr(self, helper, None) is not None:
                 getattr(self, helper).destroy()
                 setattr(self, helper, None)
+        stop_helpers_of(self)  # those of a build that raised before it kept them
         return super().destroy_node()
 
 
