@@ -24,7 +24,10 @@ against the longest gap in a quiet window of the same length, same run (the base
 - 8 FollowJointTrajectory goals at the caps at once; goals past them (200,000 points,
   1,000,000 names, 300,000 tolerances); 8 goals at the caps every 0.5 s for 20 s and a
   stream of 1,000,000-name goals, with the node's resident memory at its peak and 35 s
-  after; 100 cubes moved on every message at 30 Hz.
+  after; 100 cubes moved on every message at 30 Hz; the controller manager's services
+  flooded at 100 Hz, and a switch between a forward and the trajectory controller on every
+  command, each command sent once the switch has answered (the node runs with a
+  ros2_controllers.yaml of those two and the broadcaster).
 
 Then SIGTERM at moments through each of: a ~/workspace at the cap, trajectories at 20 a
 second, and get_parameters of 100,000 names back to back: the time to exit, and the code.
@@ -41,7 +44,8 @@ import time
 import harness
 import numpy as np
 
-from control_msgs.action import FollowJointTrajectory  # noqa: I100 - after harness
+from builtin_interfaces.msg import Duration  # noqa: I100 - after harness
+from control_msgs.action import FollowJointTrajectory
 from control_msgs.msg import JointTolerance
 from controller_manager_msgs.srv import ListControllers, ListHardwareInterfaces, SwitchController
 from dh_robot_sim import load_preset, Robot  # noqa: I100 - after harness (sets the domain)
@@ -59,6 +63,7 @@ from rclpy.action import ActionClient
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
@@ -71,6 +76,24 @@ GOAL = 0.05
 # at them (doc/security.md's 'What is left'): {row name's start: its size, in the unit named}.
 UNBOUNDED = {'joint_commands': (8.0, 'MB'),
              'set_parameters_atomically, preset 3,000': (3.0, '1,000 parameters')}
+TRAJECTORY_CONTROLLER, FORWARD = 'joint_trajectory_controller', 'forward_position_controller'
+# As a ros2_control demo writes one: the forward controller claims the arm's interfaces too,
+# so it waits inactive until a switch.
+CONTROLLERS_FILE = f"""\
+controller_manager:
+  ros__parameters:
+    update_rate: 100
+    {TRAJECTORY_CONTROLLER}:
+      type: joint_trajectory_controller/JointTrajectoryController
+    joint_state_broadcaster:
+      type: joint_state_broadcaster/JointStateBroadcaster
+    {FORWARD}:
+      type: forward_command_controller/ForwardCommandController
+{FORWARD}:
+  ros__parameters:
+    joints: [joint1, joint2, joint3, joint4, joint5, joint6]
+    interface_name: position
+"""
 
 
 def largest_arm():
@@ -374,6 +397,14 @@ def goal_operations(watcher, pid):
     yield ('controller_manager: list, interfaces and switch, each 100 times a second, 3 s',
            *watcher.watch(*sustained(watcher, lambda: [
                client.call_async(request) for client, request in manager], 100.0)))
+    send, answers = switching_commands(watcher)
+    gap, took = watcher.watch(*sustained(watcher, send, 20.0))
+    yield (f'controller_manager: forward <-> trajectory on every command, 20/s '
+           f'({sum(answers)} of {len(answers)} switches ok)', gap, took)
+    restore = watcher.node.create_client(SwitchController, 'controller_manager/switch_controller')
+    watcher.call(restore, SwitchController.Request(
+        activate_controllers=[TRAJECTORY_CONTROLLER], deactivate_controllers=[FORWARD],
+        strictness=SwitchController.Request.BEST_EFFORT))
     rings = [obstacle_ring(100, shift=0.01 * (k % 10)) for k in range(10)]
     moved = [0]
 
@@ -383,6 +414,43 @@ def goal_operations(watcher, pid):
     yield ('obstacles: 100 cubes, each moved on every message, 30 a second for 3 s',
            *watcher.watch(*sustained(watcher, move, 30.0)))
     watcher.obstacles.publish(MarkerArray(markers=[Marker(action=Marker.DELETEALL)]))
+
+
+def switching_commands(watcher):
+    """
+    Return (send, answers): a send() that switches controllers, then commands the one it
+    made active, and each switch's ``ok``, once answered.
+
+    In turn: the forward controller in, and a command on its topic; the trajectory
+    controller back, and a 0.05 s trajectory on its topic. Each command goes once the
+    switch has answered.
+    """
+    switch = watcher.node.create_client(SwitchController, 'controller_manager/switch_controller')
+    watcher.spin_until(switch.service_is_ready, 20.0)
+    forward = watcher.node.create_publisher(Float64MultiArray, f'{FORWARD}/commands', 10)
+    arm = watcher.node.create_publisher(JointTrajectory,
+                                        f'{TRAJECTORY_CONTROLLER}/joint_trajectory', 10)
+    names = list(puma560().joint_names)
+    sent, answers = [0], []
+
+    def send():
+        k, sent[0] = sent[0], sent[0] + 1
+        value = 0.1 if k % 4 < 2 else 0.2
+        active, inactive = (FORWARD, TRAJECTORY_CONTROLLER) if k % 2 == 0 else (
+            TRAJECTORY_CONTROLLER, FORWARD)
+        if k % 2 == 0:
+            def command(future):
+                answers.append(future.result().ok)
+                forward.publish(Float64MultiArray(data=[value] * len(names)))
+        else:
+            def command(future):
+                answers.append(future.result().ok)
+                arm.publish(JointTrajectory(joint_names=names, points=[JointTrajectoryPoint(
+                    positions=[value] * len(names), time_from_start=Duration(nanosec=50_000_000))]))
+        switch.call_async(SwitchController.Request(
+            activate_controllers=[active], deactivate_controllers=[inactive],
+            strictness=SwitchController.Request.STRICT)).add_done_callback(command)
+    return send, answers
 
 
 def operations(watcher, arm):
@@ -480,8 +548,12 @@ def main():
         return commander()
     only_goals = sys.argv[1:] == ['--goals']
     arm = largest_arm()
+    controllers = tempfile.NamedTemporaryFile('w', suffix='.yaml')
+    controllers.write(CONTROLLERS_FILE)
+    controllers.flush()
     simulator = harness.Process.simulator('-p', 'preset:=puma560',
-                                          '-p', f'workspace_samples:={MAX_WORKSPACE_SAMPLES}')
+                                          '-p', f'workspace_samples:={MAX_WORKSPACE_SAMPLES}',
+                                          '--params-file', controllers.name)
     stream = harness.command_stream(__file__)
     watcher = Watcher()
     results, failed = [], []
