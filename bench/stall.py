@@ -418,8 +418,9 @@ def goal_operations(watcher, pid):
 
 def switching_commands(watcher):
     """
-    Return (send, answers): a send() that switches controllers, then commands the one it
-    made active, and each switch's ``ok``, once answered.
+    Return (send, answers): a send() that switches, then commands; each switch's ``ok``.
+
+    send() makes the other controller active and commands it once the switch has answered.
 
     In turn: the forward controller in, and a command on its topic; the trajectory
     controller back, and a 0.05 s trajectory on its topic. Each command goes once the
@@ -445,8 +446,9 @@ def switching_commands(watcher):
         else:
             def command(future):
                 answers.append(future.result().ok)
-                arm.publish(JointTrajectory(joint_names=names, points=[JointTrajectoryPoint(
-                    positions=[value] * len(names), time_from_start=Duration(nanosec=50_000_000))]))
+                point = JointTrajectoryPoint(positions=[value] * len(names),
+                                             time_from_start=Duration(nanosec=50_000_000))
+                arm.publish(JointTrajectory(joint_names=names, points=[point]))
         switch.call_async(SwitchController.Request(
             activate_controllers=[active], deactivate_controllers=[inactive],
             strictness=SwitchController.Request.STRICT)).add_done_callback(command)
