@@ -220,17 +220,16 @@ class Trajectory:
         return quintic_hermite(s, h, p0, v0, a0, p1, v1, self.accelerations[k])
 
     def _segment(self, elapsed, start):
-        """Return (k, t0, h, p0, v0, a0, p1, v1, a1): the segment ending at point k."""
+        """Return (k, t0, h, p0, v0, a0, p1, v1, a1): the cubic or quintic segment ending at k."""
         width = len(self.joints)
         k = int(np.searchsorted(self.times, elapsed, side='right'))
         t0 = self.times[k - 1] if k else 0.0
         p0 = self.positions[k - 1] if k else np.asarray(start, dtype=float)
         zero = np.zeros(width)
         velocities, accelerations = self.velocities, self.accelerations
-        v0 = velocities[k - 1] if velocities is not None and k else zero
+        v0 = velocities[k - 1] if k else zero
         a0 = accelerations[k - 1] if accelerations is not None and k else zero
-        return (k, t0, self.times[k] - t0, p0, v0, a0, self.positions[k],
-                zero if velocities is None else velocities[k],
+        return (k, t0, self.times[k] - t0, p0, v0, a0, self.positions[k], velocities[k],
                 zero if accelerations is None else accelerations[k])
 
     def acceleration(self, elapsed, start):

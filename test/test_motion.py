@@ -20,7 +20,8 @@ def test_velocity_limits_one_for_all_or_one_per_joint_and_zero_is_instantaneous(
 
 
 @pytest.mark.parametrize('value, words', [
-    ([1.0, 2.0], 'max_joint_velocity: 2 values for 3 joints'),
+    ([1.0, 2.0], 'max_joint_velocity: 2 values for 3 joints (give one for all, or one per '
+                 'joint)'),
     ([1.0, -2.0, 1.0], 'max_joint_velocity for joint 2: -2.0 is not a speed >= 0'),
     (-1.0, 'max_joint_velocity: -1.0 is not a speed >= 0'),
     ([1.0, math.nan, 1.0], 'for joint 2: nan'),
@@ -66,21 +67,26 @@ def puma():
 
 @pytest.mark.parametrize('names, times, positions, velocities, words', [
     ([], [1.0], [[]], [[]], 'no joint_names'),
-    (['joint1', 'elbow'], [1.0], [[0.0, 0.0]], [[]], 'unknown joint(s) elbow'),
-    (['joint1', 'joint1'], [1.0], [[0.0, 0.0]], [[]], 'joint(s) named twice: joint1'),
+    (['joint1', 'elbow', 'wrist'], [1.0], [[0.0] * 3], [[]], 'unknown joint(s) elbow, wrist'),
+    (['joint1', 'joint2', 'joint1', 'joint2'], [1.0], [[0.0] * 4], [[]],
+     'joint(s) named twice: joint1, joint2'),
     (['joint1'], [], [], [], 'no points'),
     (['joint1', 'joint2'], [1.0], [[0.0]], [[]], 'point 0: 1 positions for 2 joints'),
-    (['joint1'], [1.0], [[0.0]], [[1.0, 2.0]], 'point 0: 2 velocities for 1 joints'),
-    (['joint1'], [1.0, 2.0], [[0.0], [math.nan]], [[], []], 'point 1: a time, position'),
+    (['joint1'], [1.0], [[0.0]], [[1.0, 2.0]],
+     'point 0: 2 velocities for 1 joints (give none or one per joint)'),
+    (['joint1'], [1.0, 2.0], [[0.0], [math.nan]], [[], []],
+     'point 1: a time, position, velocity or acceleration is NaN or infinite'),
     (['joint1'], [1.0, 1.0], [[0.0], [0.1]], [[], []],
      'point 1: time_from_start 1 s is not after point 0 (1 s)'),
     (['joint1'], [-0.5], [[0.0]], [[]], 'point 0: time_from_start -0.5 s is negative'),
+    (['joint1'], [1.0, 2.0], [[0.5]], [[], []],
+     'the points have positions, velocities or accelerations missing'),
 ])
 def test_malformed_trajectories_are_refused_with_a_reason(names, times, positions,
                                                           velocities, words):
     with pytest.raises(TrajectoryRefused) as refusal:
         Trajectory(puma(), names, times, positions, velocities)
-    assert words in str(refusal.value)
+    assert str(refusal.value) == words
 
 
 def test_linear_interpolation_from_the_start_through_every_point():
@@ -94,6 +100,9 @@ def test_linear_interpolation_from_the_start_through_every_point():
     np.testing.assert_allclose(trajectory.setpoint(1.0, start), [0.4, -0.2])
     np.testing.assert_allclose(trajectory.setpoint(2.0, start), [0.2, 0.2])
     np.testing.assert_allclose(trajectory.setpoint(9.0, start), [0.0, 0.6])
+    # the velocity of a linear segment is its slope: the change over the segment's time
+    np.testing.assert_allclose(trajectory.sample(0.5, start)[1], [0.4, -0.2])
+    np.testing.assert_allclose(trajectory.sample(2.0, start)[1], [-0.2, 0.4])
 
 
 def test_cubic_interpolation_passes_the_points_with_their_velocities():
@@ -258,6 +267,20 @@ def test_the_largest_allowed_cubic_stays_finite_and_inside_the_limits():
         assert np.all(np.isfinite(q)) and robot.lower[0] <= q[0] <= robot.upper[0]
 
 
+def test_the_largest_allowed_quintic_stays_finite_and_inside_the_limits():
+    robot = puma()
+    trajectory = Trajectory(robot, ['joint1'], [1e-6, 1e6], [[robot.lower[0]], [robot.upper[0]]],
+                            [[1e6], [-1e6]], [[-1e6], [1e6]])
+    assert trajectory.accelerations is not None
+    motion = Motion(velocity_limits(0.0, 6), 0.01)
+    motion.follow(trajectory, 0.0, np.zeros(6))
+    q = np.zeros(6)
+    for now in (0.0, 5e-7, 1.0, 1e3, 5e5, 999999.0, 1e6 + 1.0):
+        q, _ = motion.step(q, now, robot.lower, robot.upper)
+        assert np.all(np.isfinite(q)) and robot.lower[0] <= q[0] <= robot.upper[0]
+        assert np.all(np.isfinite(trajectory.acceleration(now, [0.0])))
+
+
 def test_a_non_finite_set_point_is_never_taken():
     robot = puma()
     trajectory = Trajectory(robot, ['joint1'], [1.0], [[0.5]], [[]])
@@ -349,10 +372,17 @@ def test_whole_numbers_anywhere_are_taken_as_the_reals_they_stand_for():
                                hermite(0.5, 0.0, 1.0, np.zeros(2), np.array([1.0, 0.0]),
                                        np.zeros(2), np.ones(2)))
     assert trajectory.setpoint(-1.0, [0, 0]).dtype == float
+    quintic = Trajectory(puma(), ['joint1'], [1, 2], [[1], [0]], [[1], [0]], [[2], [0]])
+    for values in (trajectory.times, trajectory.requested, trajectory.velocities,
+                   quintic.accelerations):
+        assert values.dtype == float
     motion = Motion(velocity_limits(0, 6), 0.01)
     motion.follow(trajectory, 0, [0, 0, 0, 0, 0, 0])
+    assert motion.start_values.dtype == float
     q, _ = motion.step([0, 0, 0, 0, 0, 0], 1.5, puma().lower, puma().upper)
     np.testing.assert_allclose(q[[0, 3]], trajectory.setpoint(1.5, [0.0, 0.0]))
+    motion.set_limits([1, 2, 1, 2, 1, 2])
+    assert motion.limits.dtype == float
 
 
 segment_values = st.floats(-10.0, 10.0)
@@ -414,7 +444,8 @@ def test_the_acceleration_is_scipys_second_derivative_of_each_segment(h, ends, s
 
 def test_a_linear_trajectory_has_no_acceleration_and_indexes_its_points():
     trajectory = Trajectory(puma(), ['joint1'], [1.0, 2.0], [[0.5], [1.0]], [[], []])
-    assert trajectory.acceleration(1.5, [0.0])[0] == 0.0
+    for t in (0.0, 0.3, 1.0, 1.25, 1.5, 1.8):
+        assert trajectory.acceleration(t, [0.0])[0] == 0.0
     assert [trajectory.point_index(t) for t in (0.0, 0.99, 1.0, 1.5, 2.0, 5.0)] == [
         0, 0, 1, 1, 1, 1]
 
@@ -423,6 +454,7 @@ def test_a_linear_trajectory_has_no_acceleration_and_indexes_its_points():
     ([[0.0], [0.0, 1.0]], 'point 1: 2 accelerations for 1 joints'),
     ([[1.0], [float('nan')]], 'NaN or infinite'),
     ([[1e7], [0.0]], 'an acceleration beyond'),
+    ([[0.0]], 'the points have positions, velocities or accelerations missing'),
 ])
 def test_bad_accelerations_are_refused_with_a_reason(accelerations, words):
     with pytest.raises(TrajectoryRefused, match=words):
@@ -430,3 +462,32 @@ def test_bad_accelerations_are_refused_with_a_reason(accelerations, words):
                    accelerations)
     with pytest.raises(TrajectoryRefused, match='accelerations need velocities'):
         Trajectory(puma(), ['joint1'], [1.0], [[0.5]], [[]], [[1.0]])
+
+
+@pytest.mark.parametrize('quintic', [False, True])
+def test_every_segment_from_the_start_is_scipys_piecewise_hermite_spline(quintic):
+    # BPoly.from_derivatives: the piecewise polynomial with these derivatives at each knot;
+    # knot 0 is the start, at rest. Sampled at the knots too, where a segment begins.
+    from scipy.interpolate import BPoly
+    times = [1.0, 2.5, 3.0]
+    start = [0.1, -0.2]
+    positions = [[0.4, -0.1], [0.0, 0.3], [-0.3, 0.2]]
+    velocities = [[0.5, -0.4], [-0.6, 0.2], [0.3, 0.7]]
+    accelerations = [[1.5, -2.0], [-1.0, 2.5], [0.8, -1.2]]
+    trajectory = Trajectory(puma(), ['joint1', 'joint3'], times, positions, velocities,
+                            accelerations if quintic else None)
+    order = 3 if quintic else 2
+    # per knot: position, velocity and acceleration of each joint
+    knots = np.concatenate([[[start, [0.0, 0.0], [0.0, 0.0]]],
+                            np.stack([positions, velocities, accelerations], axis=1)])
+    for joint in range(2):
+        pieces = [BPoly.from_derivatives([t0, t1], [knots[k, :order, joint],
+                                                    knots[k + 1, :order, joint]])
+                  for k, (t0, t1) in enumerate(zip([0.0] + times, times))]
+        for t in (0.0, 0.4, 1.0, 1.3, 2.0, 2.5, 2.7, 2.99):
+            piece = next(piece for piece, t1 in zip(pieces, times) if t < t1)
+            position, velocity = trajectory.sample(t, start)
+            assert position[joint] == pytest.approx(float(piece(t)), abs=1e-12)
+            assert velocity[joint] == pytest.approx(float(piece(t, 1)), abs=1e-11)
+            assert trajectory.acceleration(t, start)[joint] == pytest.approx(
+                float(piece(t, 2)), abs=1e-10)

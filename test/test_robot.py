@@ -431,6 +431,26 @@ def test_a_robot_pickles_and_copies_as_the_same_immutable_robot(name):
     ({'base': xyz_rpy_to_transform([2e6, 0, 0], [0, 0, 0])},
      'base: a translation beyond 1e+06 m'),
     ({'theta': [1e6 + 1]}, "joint 1 ('joint1'): theta is 1e+06, beyond the 1e+06 (m or rad)"),
+    ({'tool': [['x'] * 4] * 4}, 'tool: expected a 4x4 homogeneous transform'),
+    # a last row not 0 0 0 1 is no translation, however large or small its entries
+    ({'base': [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 2e6]]},
+     'base: not a rigid transform (rotation not orthonormal with det +1, or last row not '
+     '0 0 0 1)'),
+    ({'tool': [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1e-310]]},
+     'tool: not a rigid transform'),
+    ({'convention': 'craig'},
+     "convention: unknown D-H convention 'craig', expected one of standard, modified"),
+    ({'joint_types': []}, 'joint_types: the robot has no joints; give at least one'),
+    ({'joint_names': ['a', 'b']}, 'joint_names: 2 names for 1 joints (one per joint_types '
+                                  'entry)'),
+    ({'d': [0.0, 0.0]}, 'd: 2 values for 1 joints (one per joint_types entry)'),
+    ({'joint_names': [' ']}, "joint 1: joint_names entry ' ' is not a non-empty string"),
+    ({'joint_names': ['1st']}, "joint 1: joint_names entry '1st' is not a ROS name (letters, "
+                               'digits and _, not starting with a digit, at most 64)'),
+    ({'joint_names': ['base_joint']}, "joint 1: joint_names entry 'base_joint' is a name the "
+                                      'URDF gives its own fixed joints'),
+    ({'a': [5e-324]}, "joint 1 ('joint1'): a is 4.94066e-324, a subnormal number no params "
+                      'file can hold; write 0'),
 ])
 def test_each_refusal_says_exactly_what_is_wrong(arguments, message):
     table = {'joint_types': ['revolute'], 'theta': [0.0], 'd': [0.0], 'a': [1.0],
@@ -438,6 +458,23 @@ def test_each_refusal_says_exactly_what_is_wrong(arguments, message):
     with pytest.raises(ValueError) as error:
         Robot(**table)
     assert str(error.value).startswith(message)
+
+
+def test_a_huge_name_from_a_peer_is_quoted_cut_to_70_characters():
+    with pytest.raises(ValueError) as error:
+        Robot(['revolute'], [0.0], [0.0], [1.0], [0.0], [-1.0], [1.0], ['j' * 100000])
+    assert str(error.value).startswith(f"joint 1: joint_names entry '{'j' * 70}' is not a ")
+
+
+def test_a_configuration_that_is_not_numbers_is_a_value_error():
+    for robot in (load_preset('stanford'), load_preset('gen3')):  # gen3 has joint offsets
+        junk = ['x'] * robot.dof
+        for compute in (robot.fk, robot.frames, robot.jacobian, robot.clamp):
+            with pytest.raises(ValueError):
+                compute(junk)
+        for compute in (robot.fk_batch, robot.frames_batch):
+            with pytest.raises(ValueError):
+                compute([junk])
 
 
 def test_the_magnitude_limit_itself_is_allowed():
@@ -581,3 +618,23 @@ def test_frames_batch_gives_each_configuration_its_frames(robot, seed, count):
     assert batch.shape == (count, robot.dof + 1, 4, 4)
     for frames, q in zip(batch, configurations):
         np.testing.assert_allclose(frames, robot.frames(q), rtol=0.0, atol=1e-12)
+
+
+def test_a_jacobian_already_computed_is_not_computed_again(monkeypatch):
+    # the state publisher gives the Jacobian of its pose_and_jacobian pass
+    robot = load_preset('puma560')
+    q = robot.random(np.random.default_rng(21))
+    expected = robot.manipulability(q)
+    _, jacobian = robot.pose_and_jacobian(q)
+    monkeypatch.setattr(Robot, 'jacobian', lambda self, q: pytest.fail('computed again'))
+    assert robot.manipulability(q, jacobian=jacobian) == pytest.approx(expected, rel=1e-12)
+
+
+def test_a_field_gives_the_robots_own_array_documented_and_read_only():
+    from dh_robot_sim.robot import _field
+    robot = load_preset('puma560')
+    theta = _field('_theta', 'D-H theta per joint (rad).')
+    assert theta.__get__(robot) is robot.theta
+    assert theta.__doc__ == 'D-H theta per joint (rad).'
+    with pytest.raises(AttributeError):
+        theta.__set__(robot, np.zeros(6))
