@@ -125,6 +125,44 @@ def test_ik_of_the_current_pose_takes_no_step():
     result = puma.ik(puma.fk(q), q0=q)
     assert result.success and result.iterations == 0
     np.testing.assert_array_equal(result.q, q)
+    # fk(q) is the target to the bit: a residual of 0 is within a tolerance of 0
+    exact = solve_ik(puma, puma.fk(q), q0=q, tolerance=0.0)
+    assert (exact.success, exact.iterations, exact.attempts) == (True, 0, 1)
+    assert (exact.position_error, exact.orientation_error) == (0.0, 0.0)
+    np.testing.assert_array_equal(exact.q, q)
+
+
+def test_a_tolerance_below_the_rounding_is_missed_yet_answered_with_the_residual():
+    puma = load_preset('puma560')
+    q = np.array([0.3, -0.6, -0.9, 0.4, -0.7, 0.2])
+    for offset in (1e-7, 1e-3, 0.1):
+        result = solve_ik(puma, puma.fk(q), q0=q + offset, tolerance=0.0, restarts=1)
+        assert not result.success and result.attempts == 2
+        assert max(pose_errors(puma, result.q, puma.fk(q))) < 1e-14
+
+
+def test_a_closed_form_answer_stands_within_the_tolerance_asked_and_gives_way_below_it():
+    puma = load_preset('puma560')
+    solver = IkSolver(puma)
+    rng = np.random.default_rng(2)
+    position_larger = []
+    for _ in range(40):
+        q = puma.random(rng)
+        target, q0 = puma.fk(q), q + 0.01
+        exact = solver.solve(target, q0=q0)
+        residuals = (exact.position_error, exact.orientation_error)
+        assert exact.success and exact.iterations == 0  # the closed form, to its rounding
+        position_larger.append(residuals[0] > residuals[1])
+        at_residual = solver.solve(target, q0=q0, tolerance=max(residuals))
+        assert at_residual.success and at_residual.iterations == 0
+        np.testing.assert_array_equal(at_residual.q, exact.q)
+        if min(residuals) == 0.0:
+            continue
+        below = solver.solve(target, q0=q0, tolerance=min(residuals), restarts=0)
+        assert below.iterations > 0  # the closed form misses it: the search answers
+        missed = max(below.position_error, below.orientation_error)
+        assert not below.success or missed <= min(residuals)
+    assert any(position_larger) and not all(position_larger)
 
 
 def test_unreachable_target_fails_with_the_residual_and_stays_in_limits():
@@ -215,6 +253,16 @@ def test_a_joint_limit_can_make_a_pose_unreachable():
     assert not result.success
     assert result.q[0] == pytest.approx(1.0)  # the nearest the limits allow
     assert result.position_error == pytest.approx(2 * math.sin(0.5), abs=1e-9)
+    # from the limit, each step is clipped back: the descent stalls where it is, and a pose
+    # 0.5 um beyond is polished by one Gauss-Newton step, which the limit clips back too
+    beyond = []
+    for angle in (1.1, 1.0 + 5e-7):
+        target[:3, 3] = (math.cos(angle), math.sin(angle), 0.0)
+        beyond.append(solve_ik(arm, target, q0=[1.0], restarts=0))
+        assert not beyond[-1].success and beyond[-1].q[0] == 1.0
+        assert beyond[-1].position_error == pytest.approx(2 * math.sin((angle - 1.0) / 2))
+    assert 0 < beyond[0].iterations < MAX_ITERATIONS
+    assert beyond[1].iterations == beyond[0].iterations + 1
 
 
 def test_position_only_for_fewer_than_six_joints():
@@ -247,6 +295,8 @@ def test_ik_is_deterministic_and_refuses_a_non_rigid_target():
         puma.ik(2.0 * target)
     with pytest.raises(ValueError, match='rigid transform'):
         puma.ik(np.full((4, 4), np.nan))
+    with pytest.raises(ValueError, match='^ik: the target is not a finite 4x4 rigid'):
+        IkSolver(puma).solve(2.0 * target, q0=puma.home)  # refused by the closed form
 
 
 @settings(max_examples=200, deadline=None)
@@ -351,6 +401,20 @@ def test_a_stretched_arm_pointed_at_a_target_beyond_reach_gives_up_where_it_is()
     assert not result.success and result.attempts == 1
     np.testing.assert_array_equal(result.q, [0.0, 0.0])
     assert result.position_error == pytest.approx(3.0, abs=1e-12)
+    target[:3, 3] = (2.01, 0.0, 0.0)  # a centimetre beyond: it quits as soon
+    near = solve_ik(arm, target, q0=[0.0, 0.0], restarts=0)
+    np.testing.assert_array_equal(near.q, [0.0, 0.0])
+    assert near.position_error == pytest.approx(0.01, abs=1e-12)
+    assert near.iterations == result.iterations < MAX_ITERATIONS
+
+
+def test_where_no_configuration_comes_closer_the_first_guess_is_kept():
+    # a turntable at the origin: its tool point is the origin at every angle
+    turntable = Robot(['revolute'], [0.0], [0.0], [0.0], [0.0], [-1.0], [1.0])
+    result = solve_ik(turntable, translation(1.0, 0.0, 0.0), q0=[0.25], restarts=3)
+    assert not result.success and result.attempts == 4  # no restart did better
+    np.testing.assert_array_equal(result.q, [0.25])
+    assert result.position_error == 1.0
 
 
 def test_random_restarts_are_the_same_each_time_and_drawn_from_the_generator_given():
@@ -439,6 +503,12 @@ def test_robot_ik_shares_one_table_beside_the_robot_and_drops_it_with_the_robot(
     alive = weakref.ref(robot)
     twin = load_preset('scara')  # equal, yet a robot of its own: a table of its own
     assert twin == robot and shared_start_table(twin, sample=False) is None
-    del robot, result
+    twin_table = shared_start_table(twin)
+    assert twin_table is not table and shared_start_table(robot, sample=False) is table
+    assert shared_start_table(twin, sample=False) is twin_table
+    kept = weakref.ref(table)
+    del robot, result, table
     gc.collect()
     assert alive() is None  # the shared table does not keep its robot alive
+    assert kept() is None  # and goes with it
+    assert shared_start_table(twin, sample=False) is twin_table

@@ -204,6 +204,8 @@ def test_a_preset_file_may_name_another_preset_but_not_itself(tmp_path, monkeypa
     with pytest.raises(ValueError, match="unknown preset 'short', expected a .yaml or .yml "
                                          'file or one of default, puma560, example1'):
         load_preset('short')
+    with pytest.raises(ValueError, match=f"^preset: unknown preset '{'x' * 100}', expected"):
+        load_preset('x' * 150)  # quoted to its first 100 characters
 
 
 def test_a_saved_mapping_writes_every_offset_even_an_empty_list(tmp_path):
@@ -280,6 +282,10 @@ def test_unreadable_and_unknown_presets_are_refused_by_name(tmp_path):
     latin.write_bytes(b'joint_types: [\xe9]\n')
     with pytest.raises(ValueError, match=r'latin.yaml: not UTF-8 text$'):
         preset_parameters(str(latin))
+    deep = tmp_path / 'deep.yaml'
+    deep.write_text('theta:\n  ' + '- ' * 900 + '0.0\n', encoding='utf-8')  # libyaml stops 1000
+    with pytest.raises(ValueError, match=r'deep.yaml: not a D-H table: nested too deep$'):
+        read_parameter_file(str(deep))
     listed = tmp_path / 'list.yaml'
     listed.write_text('- 1.0\n- 2.0\n', encoding='utf-8')
     with pytest.raises(ValueError, match=r'list.yaml: expected a mapping of D-H parameters'):
@@ -384,7 +390,9 @@ def test_a_file_is_parsed_once_while_it_is_unchanged(tmp_path, monkeypatch):
 def test_save_makes_no_folder_unless_told_to(tmp_path):
     robot = load_preset('scara')
     target = tmp_path / 'new' / 'deeper' / 'arm.yaml'
-    with pytest.raises(ValueError, match=f'{tmp_path / "new" / "deeper"}: no such folder'):
+    with pytest.raises(ValueError, match=re.escape(
+            f'{tmp_path / "new" / "deeper"}: no such folder (~/save makes only its default '
+            'folder, ~/.ros/dh_robot_sim)')):
         save_parameters_file(robot_to_parameters(robot), str(target), save_header('a', robot),
                              create_folder=False)
     assert os.listdir(tmp_path) == []
@@ -392,13 +400,33 @@ def test_save_makes_no_folder_unless_told_to(tmp_path):
     assert target.exists()
 
 
+def test_a_params_file_written_into_a_missing_folder_makes_the_folder(tmp_path):
+    robot = load_preset('scara')
+    target = tmp_path / 'new' / 'deeper' / 'scara.yaml'
+    assert write_parameters_file(robot, str(target)) == str(target)
+    assert load_preset(str(target)) == robot
+    assert os.listdir(target.parent) == ['scara.yaml']  # the temporary was beside it
+
+
 def test_saves_write_at_most_max_saved_files_new_files(tmp_path):
     robot = load_preset('scara')
     saves, header = Saves(), save_header('scara', robot)
     for k in range(MAX_SAVED_FILES):
         saves.save(robot_to_parameters(robot), str(tmp_path / f'{k}.yaml'), header, False)
-    with pytest.raises(ValueError, match=f'has written {MAX_SAVED_FILES} files already'):
+    with pytest.raises(ValueError, match=f'has written {MAX_SAVED_FILES} files already; '
+                                         'save over one of them, or restart the node$'):
         saves.save(robot_to_parameters(robot), str(tmp_path / 'one_more.yaml'), header, False)
     assert len(os.listdir(tmp_path)) == MAX_SAVED_FILES
     saves.save(robot_to_parameters(robot), str(tmp_path / '7.yaml'), header, False)  # its own
     assert (tmp_path / '7.yaml.bak').exists()
+
+
+def test_saves_make_a_missing_folder_only_when_told_to(tmp_path):
+    robot = load_preset('scara')
+    saves, header = Saves(), save_header('scara', robot)
+    target = tmp_path / 'new' / 'scara.yaml'
+    with pytest.raises(ValueError, match=f'{tmp_path / "new"}: no such folder'):
+        saves.save(robot_to_parameters(robot), str(target), header, False)
+    assert os.listdir(tmp_path) == []
+    assert saves.save(robot_to_parameters(robot), str(target), header, True) == str(target)
+    assert load_preset(str(target)) == robot

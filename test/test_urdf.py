@@ -6,6 +6,7 @@ import xml.etree.ElementTree as ET
 from dh_robot_sim import load_preset, PRESETS, Robot
 from dh_robot_sim.bodies import BodyModel, link_capsules
 from dh_robot_sim.kinematics import quaternion_to_matrix
+from dh_robot_sim.markers import LINK_GREY, PRISMATIC_ORANGE, REVOLUTE_BLUE
 from dh_robot_sim.urdf import (joint_transforms, link_names, MovingJoints, robot_to_urdf,
                                root_link_problem, URDF_EFFORT, urdf_joints, URDF_VELOCITY)
 from hypothesis import given, settings, strategies as st
@@ -65,6 +66,7 @@ def test_every_origin_has_three_numbers_and_the_links_carry_the_capsules_of_thei
     joints = root.findall('.//visual/geometry/cylinder') + root.findall('.//visual//box')
     assert len(joints) == len(capsules) + robot.dof  # the capsules' and each joint's
     assert root.find('link').get('name') == 'map'
+    assert root.find("joint[@name='base_joint']/parent").get('link') == 'map'
 
 
 def test_the_generated_joints_and_links_have_their_documented_names():
@@ -135,6 +137,9 @@ def test_each_joints_transform_and_tf_pose_are_the_urdfs_parent_to_child(robot, 
                               load_meshes=False)
     joints = urdf_joints(robot)
     moving = MovingJoints(joints)
+    assert [(j.parent, j.child) for j in joints] == [(j.parent, j.child)
+                                                     for j in urdf.robot.joints]
+    assert moving.parents == [j.parent for j in urdf.robot.joints if j.type != 'fixed']
     assert moving.children == [j.child for j in urdf.robot.joints if j.type != 'fixed']
     q = robot.random(np.random.default_rng(seed))
     urdf.update_cfg(dict(zip(robot.joint_names, q)))
@@ -155,9 +160,28 @@ def test_each_moving_joints_limit_carries_its_speed_limit_or_the_default_and_an_
     robot = load_preset('puma560')
     limits = np.array([0.5, 0.5, np.inf, 2.0, 2.0, 2.0])  # inf: no limit
     for velocity_limits, expected in ((None, [URDF_VELOCITY] * 6),
-                                      (limits, [0.5, 0.5, URDF_VELOCITY, 2.0, 2.0, 2.0])):
+                                      (limits, [0.5, 0.5, URDF_VELOCITY, 2.0, 2.0, 2.0]),
+                                      ([0.0, -1.0, 0.5, 0.5, 0.5, 0.5],  # none: the default
+                                       [URDF_VELOCITY, URDF_VELOCITY, 0.5, 0.5, 0.5, 0.5])):
         urdf = yourdfpy.URDF.load(io.StringIO(robot_to_urdf(
             robot, velocity_limits=velocity_limits)), load_meshes=False)
         moving = [joint for joint in urdf.robot.joints if joint.type != 'fixed']
         assert [joint.limit.velocity for joint in moving] == expected
         assert all(joint.limit.effort == URDF_EFFORT > 0.0 for joint in moving)
+
+
+def test_the_links_are_grey_the_revolute_joints_blue_and_the_prismatic_ones_orange():
+    robot = load_preset('stanford')  # RRPRRR
+    root = ET.fromstring(robot_to_urdf(robot))
+    for element in root.iter():  # a box too is elements only
+        assert not (element.text or '').strip() and not (element.tail or '').strip()
+    colours = {material.get('name'): tuple(map(float, material.find('color').get('rgba').split()))
+               for material in root.findall('material')}
+    assert sorted(colours.values()) == sorted([LINK_GREY, REVOLUTE_BLUE, PRISMATIC_ORANGE])
+    drawn = [(visual.find('geometry')[0].tag, colours[visual.find('material').get('name')])
+             for visual in root.iter('visual')]
+    capsules = len(link_capsules(robot))
+    assert sorted(drawn) == sorted([('box', PRISMATIC_ORANGE)]
+                                   + [('cylinder', REVOLUTE_BLUE)] * 5
+                                   + [('cylinder', LINK_GREY), ('sphere', LINK_GREY),
+                                      ('sphere', LINK_GREY)] * capsules)
