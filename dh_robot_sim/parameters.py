@@ -108,9 +108,6 @@ def one_of(words, also=()):
     return check
 
 
-convention_name = one_of(CONVENTIONS)
-
-
 def triple(name, value):
     """Return why ``value`` is not empty (zeros) or three numbers, or None."""
     problem = number_list(name, value)
@@ -180,10 +177,6 @@ SMALLEST_LINK_RADIUS = SMALLEST_OBSTACLE
 def collision_mode(value):
     """Return the collision_check mode of a value that passed its check: false is 'off'."""
     return 'off' if value is False else value
-
-
-# false is 'off' too: YAML, and so ``-p collision_check:=off``, reads off as false.
-collision_check = one_of(COLLISION_CHECKS, also=(False,))
 
 
 def link_radius(name, value):
@@ -281,7 +274,7 @@ def _robot_specs():
                       number_list, 'zeros', dynamic_typing=True),
         ParameterSpec('convention', 'string', 'standard',
                       "'standard' (Rz Tz Tx Rx) or 'modified' (Craig: Rx Tx Rz Tz)",
-                      convention_name, '`standard`'),
+                      one_of(CONVENTIONS), '`standard`'),
         _triple('base_xyz', 'position of D-H frame 0 in frame_id (m)'),
         _triple('base_rpy', 'orientation of D-H frame 0 in frame_id, roll pitch yaw (rad)'),
         _triple('tool_xyz', 'tool position in the last D-H frame (m)'),
@@ -352,8 +345,8 @@ def _collision_specs():
                       'what a collision of the links (with each other, the floor or '
                       "obstacles) does: 'off' (not checked), 'warn' (a warning, the bodies red "
                       "in robot_markers) or 'stop' (a protective stop before it); YAML reads "
-                      'off as false, which is off too', collision_check, '`warn`',
-                      dynamic_typing=True),
+                      'off as false, which is off too', one_of(COLLISION_CHECKS, also=(False,)),
+                      '`warn`', dynamic_typing=True),
         ParameterSpec('collision_floor', 'bool', False,
                       'the plane z = 0 of frame_id is solid (the bodies of frame 0 excepted)',
                       flag, 'false'),

@@ -1,6 +1,7 @@
 """The marker geometry, as plain data: what the seed draws, where it belongs."""
 
 from dh_robot_sim import load_preset, PRESETS, Robot
+from dh_robot_sim.bodies import BodyModel
 from dh_robot_sim.kinematics import xyz_rpy_to_transform
 from dh_robot_sim.markers import (COLLIDING_RED, cone_triangles, LINK_GREY, MARKER_KINDS,
                                   MarkerSpec, readout_text,
@@ -350,6 +351,15 @@ def test_the_frames_are_one_marker_with_x_red_y_green_z_blue():
     for k, channel in enumerate((0, 1, 2)):  # RViz's convention: x red, y green, z blue
         for colour in colours[2 * k::6]:
             assert np.argmax(colour[:3]) == channel
+    # a drawing of one colour a marker (the snapshot's lines) shows the x axis's red
+    assert tuple(frames.color) == tuple(colours[0])
+
+
+def test_the_frame_axes_are_a_tenth_of_the_robots_size_long():
+    robot = offset_robot()
+    frames = by_key(RobotScene(robot, show_frames=True).markers(robot.home))[('frames', 0)]
+    lengths = np.linalg.norm(frames.points[1::2] - frames.points[0::2], axis=1)
+    np.testing.assert_allclose(lengths, 0.1 * robot.reach)
 
 
 def test_a_rounded_negative_entry_shows_as_zero_not_minus_zero():
@@ -429,8 +439,61 @@ def test_the_first_view_frames_the_robot_not_its_room(preset):
                        for s in specs if s.ns in ('base', 'joints', 'links', 'end_effector')])
     extent = float(np.max(parts.max(axis=0) - parts.min(axis=0)))
     assert np.all(parts.min(axis=0) <= centre) and np.all(centre <= parts.max(axis=0))
+    np.testing.assert_allclose(centre, (parts.min(axis=0) + parts.max(axis=0)) / 2.0)
     assert distance == pytest.approx(2.5 * extent)
     # the robot spans 1 / 2.5 of the distance: at a 75 degree field of view, over half of it
     assert extent / (2 * distance * np.tan(np.radians(37.5))) > 0.25
     assert distance < 2.5 * float(np.max(high - low))
     assert robot_view([s for s in specs if s.ns == 'room']) is None
+
+
+def test_a_scene_draws_the_link_capsules_it_is_given():
+    robot = load_preset('puma560')
+    bodies = BodyModel(robot, radius=0.05)
+    assert bodies.radius != BodyModel(robot).radius
+    links = by_key(RobotScene(robot, bodies=bodies).markers(robot.home))[('links', 0)]
+    assert links.scale == (0.1, 0.1, 0.1)  # a line as wide as the capsules
+    np.testing.assert_allclose(links.points, bodies.segments(robot.frames(robot.home))
+                               .reshape(-1, 3))
+
+
+def test_the_gripper_fingers_stand_on_the_palm_within_its_width():
+    robot = load_preset('puma560')
+    q = robot.random(np.random.default_rng(11))
+    tool = robot.fk(q)
+    specs = by_key(RobotScene(robot).markers(q))
+    palm = specs[('end_effector', 0)]
+    palm_centre = np.linalg.solve(tool, palm.pose)[:3, 3]
+    palm_half = np.array(palm.scale) / 2.0
+    for k in (1, 2):
+        finger = specs[('end_effector', k)]
+        centre = np.linalg.solve(tool, finger.pose)[:3, 3]
+        half = np.array(finger.scale) / 2.0
+        # in the tool frame: x across the palm, y along it, z out of it toward the object
+        assert centre[2] - half[2] == pytest.approx(palm_centre[2] + palm_half[2])
+        assert half[0] <= palm_half[0]
+        assert palm_centre[1] - palm_half[1] <= centre[1] - half[1]
+        assert centre[1] + half[1] <= palm_centre[1] + palm_half[1]
+
+
+def test_thin_parts_are_thinner_than_what_they_mark():
+    robot = load_preset('stanford')
+    specs = by_key(RobotScene(robot, show_frames=True).markers(robot.home))
+    link = specs[('links', 0)].scale[0]
+    assert specs[('joints', robot.dof + 2)].scale[0] < link  # the slide's rail
+    assert specs[('frames', 0)].scale[0] < link
+    point, shadows = specs[('projection', 0)], specs[('projection', 1)]
+    assert shadows.scale[0] < point.scale[0]
+    assert specs[('projection', 2)].scale[0] < shadows.scale[0]  # the lines to the shadows
+
+
+def test_the_readout_stands_in_the_rooms_top_back_corner_and_fits_its_height():
+    robot = offset_robot()
+    scene = RobotScene(robot)
+    readout = by_key(scene.markers(robot.home))[('readout', 0)]
+    np.testing.assert_allclose(readout.pose[:3, 3],
+                               [scene.room_min[0], scene.room_max[1], scene.room_max[2]])
+    lines = len(readout.text.splitlines())
+    assert lines == 4
+    # RViz's scale.z of a text is the height of a capital letter
+    assert lines * readout.scale[2] < scene.room_max[2] - scene.room_min[2]

@@ -6,8 +6,9 @@ import re
 
 from dh_robot_sim import load_preset, PRESETS, Robot
 from dh_robot_sim.kinematics import xyz_rpy_to_transform
-from dh_robot_sim.parameters import (parameter_problem, PARAMETER_SPECS, parameter_table,
-                                     PARAMETERS, parameters_markdown, robot_from_parameters,
+from dh_robot_sim.parameters import (COLLISION_CHECKS, collision_mode, parameter_problem,
+                                     PARAMETER_SPECS, parameter_table, PARAMETERS,
+                                     parameters_markdown, robot_from_parameters,
                                      ROBOT_PARAMETERS, robot_to_parameters, saved_parameters,
                                      to_radians)
 from dh_robot_sim.presets import preset_parameters
@@ -135,6 +136,10 @@ def test_bad_parameter_sets(params, words):
      ['../etc', '/tmp/x', 'a/b', '.hidden', 'a\nb', 'x' * 65], 'robot_name'),
     ('save_path', ['', '~/robots/arm.yaml', 'x' * 4096], ['x' * 4097], 'at most 4096'),
     ('preset', ['puma560'], ['p' * 4097], 'at most 4096'),
+    ('link_radius', [0.0, 0, 1e-4, 0.05, 1.0, 1],
+     [5e-5, 1e-9, -0.1, 1.0001, 2.0, math.nan, math.inf, '0.05', True, None], 'link_radius'),
+    ('frame_prefix', ['', 'arm1/', 'left_', 'a/b/c/'], ['x' * 4097], 'at most 4096'),
+    ('controller_name', ['', 'arm_controller', 'arm/follower'], ['c' * 4097], 'at most 4096'),
 ])
 def test_every_parameter_is_bounded(name, good, bad, words):
     for value in good:
@@ -217,7 +222,8 @@ def test_a_pose_triple_is_zeros_when_empty_and_three_finite_numbers_otherwise():
 @pytest.mark.parametrize('name, value', [
     ('robot_name', 5), ('robot_name', 'a/b'), ('frame_id', '1st'), ('frame_id', 7),
     ('save_path', 3), ('preset', None), ('theta', 'abc'), ('publish_rate', 0.0),
-    ('workspace_samples', 0), ('show_frames', 1), ('joint_names', [1])])
+    ('workspace_samples', 0), ('show_frames', 1), ('joint_names', [1]), ('frame_prefix', 3),
+    ('controller_name', 3), ('base_xyz', ['x', 'y', 'z']), ('joint_types', [1])])
 def test_every_refusal_begins_with_the_parameter_it_refuses(name, value):
     assert fresh_problem(name, value).startswith(f'{name} ')
 
@@ -237,3 +243,53 @@ def test_values_the_panel_cannot_show_are_refused_when_set(name, value, words):
                                          ('joint_types', ['prismatic']), ('tool_xyz', [1, 2, 3])])
 def test_their_sound_values_are_taken(name, value):
     assert parameter_problem(name, value) is None
+
+
+@pytest.mark.parametrize('value, shown', [('Warn', "'Warn'"), ('on', "'on'"), (0, 'int'),
+                                          (True, 'bool'), (None, 'NoneType'),
+                                          ('w' * 100, repr('w' * 64))])
+def test_collision_check_names_its_three_modes_and_what_it_got(value, shown):
+    assert fresh_problem('collision_check', value) == (
+        f"collision_check must be 'off', 'warn' or 'stop' (lower case), not {shown}")
+
+
+def test_collision_check_takes_its_modes_and_false_as_off():
+    for value in COLLISION_CHECKS + (False,):
+        assert fresh_problem('collision_check', value) is None, value
+        assert collision_mode(value) in COLLISION_CHECKS
+    assert collision_mode(False) == 'off'
+    assert [collision_mode(mode) for mode in COLLISION_CHECKS] == list(COLLISION_CHECKS)
+
+
+@pytest.mark.parametrize('name, value, words', [
+    ('frame_prefix', '1arm/', "frame_prefix '1arm/' cannot begin a frame name (letters, digits "
+                              'and _, not starting with a digit, parts joined by /, as in arm1/)'),
+    ('controller_name', '2nd', "controller_name '2nd' is not a relative ROS name (letters, "
+                               'digits and _, not starting with a digit, up to four parts '
+                               'joined by /)')])
+def test_a_name_the_node_cannot_use_is_refused_with_the_rule(name, value, words):
+    assert fresh_problem(name, value) == words
+
+
+def test_a_frame_prefix_leaves_room_for_the_link_name():
+    # a TF frame name has at most four parts of at most 64 characters: the prefix and link0
+    for prefix in ('x' * 59, 'arm1/' + 'x' * 59, 'a/b/c/'):
+        assert fresh_problem('frame_prefix', prefix) is None, prefix
+    for prefix in ('x' * 60, 'a/b/c/d/', '/arm1/', 'arm 1/', 'arm1//'):
+        assert 'cannot begin a frame name' in fresh_problem('frame_prefix', prefix), prefix
+
+
+def test_controller_names_are_relative_ros_names_of_up_to_four_parts():
+    assert fresh_problem('controller_name', 'a/b/c/d') is None
+    for value in ('/arm_controller', 'a/b/c/d/e', 'arm-controller', 'arm/'):
+        assert 'is not a relative ROS name' in fresh_problem('controller_name', value), value
+
+
+def test_the_smallest_normal_angle_itself_is_saved():
+    smallest = 2.2250738585072014e-308
+    robot = Robot(['revolute'], [0.0], [0.0], [0.0], [0.0], [-1.0], [1.0],
+                  base=xyz_rpy_to_transform([0.0, 0.0, 0.0], [smallest, 0.0, 0.0]),
+                  tool=xyz_rpy_to_transform([0.0, 0.0, 0.0], [smallest, 0.0, 0.0]))
+    params = robot_to_parameters(robot)
+    assert params['base_rpy'] == params['tool_rpy'] == [smallest, 0.0, 0.0]
+    assert parameter_problem('base_rpy', params['base_rpy']) is None

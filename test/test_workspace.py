@@ -133,5 +133,9 @@ def test_kept_samples_are_those_keep_takes_and_none_kept_leaves_the_home_positio
     rng = np.random.default_rng(4)
     upper_half = sample_workspace(robot, 3000, rng, keep=lambda qs: qs[:, 0] > 0.0)
     assert 0 < len(upper_half) < 3000
+    drawn = np.random.default_rng(4).uniform(robot.lower, robot.upper, size=(3000, robot.dof))
+    taken = drawn[drawn[:, 0] > 0.0]
+    assert len(upper_half) == len(taken)
+    np.testing.assert_allclose(upper_half.points, robot.fk_batch(taken)[:, :3, 3], atol=1e-12)
     none = sample_workspace(robot, 50, rng, keep=lambda qs: np.zeros(len(qs), dtype=bool))
     np.testing.assert_allclose(none.points, [robot.fk(robot.home)[:3, 3]])
