@@ -1,17 +1,19 @@
 """
-joint_trajectory_controller's parameters, as it declares them, and what they mean for goals.
+The controllers' parameters, as each real controller declares them, and what they mean.
 
-Names, types, defaults and which are read-only follow the controller's parameters file
-(joint_trajectory_controller_parameters.yaml, Jazzy): ``joints``, the interfaces,
-``allow_partial_joints_goal``, ``allow_nonzero_velocity_at_trajectory_end``,
+joint_trajectory_controller's follow its parameters file (Jazzy): ``joints``, the
+interfaces, ``allow_partial_joints_goal``, ``allow_nonzero_velocity_at_trajectory_end``,
 ``open_loop_control``, ``interpolation_method``, ``action_monitor_rate`` and
-``constraints.*``, where a tolerance of 0 is not checked. Pure: the node declares them on
-the controller's own node (dh_robot_sim.ros.trajectory_action).
+``constraints.*``, where a tolerance of 0 is not checked. The forward controllers' and
+joint_state_broadcaster's are read-only, as theirs are (OWN_PARAMETERS). Pure: the node
+declares them on each controller's own node (dh_robot_sim.ros).
 """
 
 import math
 from typing import Any, NamedTuple
 
+from .controller_manager import (FORWARD_COMMAND, JOINT_GROUP_POSITION,
+                                 JOINT_STATE_BROADCASTER)
 from .robot import repeated_names
 from .simulator import GoalSettings
 
@@ -135,5 +137,59 @@ def goal_settings(value):
 
 READ_ONLY = frozenset(['joints'] + [p.name for p in CONTROLLER_WIDE if p.read_only])
 
-__all__ = ['CONTROLLER_WIDE', 'ControllerParameter', 'goal_settings', 'joint_constraints',
-           'parameter_problem', 'READ_ONLY', 'trajectory_controller_parameters']
+FORWARD_PARAMETERS = (
+    ControllerParameter('joints', [], True, 'the joints it commands, in the order of its '
+                        'commands'),
+    ControllerParameter('interface_name', '', True, 'the command interface: position'),
+)
+# what the simulator's broadcaster does whatever they say: it publishes every joint's
+# position and velocity in the robot's namespace, and dynamic_joint_states while read
+BROADCASTER_PARAMETERS = (
+    ControllerParameter('use_local_topics', False, True,
+                        "publish in the controller's namespace (the simulator: the robot's)"),
+    ControllerParameter('joints', [], True, 'the joints to publish (the simulator: every one)'),
+    ControllerParameter('extra_joints', [], True, 'joints to publish at 0 beside them'),
+    ControllerParameter('interfaces', [], True, 'the state interfaces to publish (the '
+                        'simulator: position and velocity)'),
+    ControllerParameter('use_urdf_to_filter', True, True, "publish only the URDF's joints"),
+    ControllerParameter('frame_id', 'base_link', True, 'frame_id of joint_states'),
+    ControllerParameter('publish_dynamic_joint_states', True, True,
+                        'publish dynamic_joint_states (the simulator: while it is read)'),
+)
+OWN_PARAMETERS = {FORWARD_COMMAND: FORWARD_PARAMETERS, JOINT_GROUP_POSITION: FORWARD_PARAMETERS,
+                  JOINT_STATE_BROADCASTER: BROADCASTER_PARAMETERS}
+_KIND_OF = {list: 'a list of names', str: 'a string', bool: 'true or false'}
+
+
+def own_parameter_problem(controller_type, name, value):
+    """
+    Return what the simulator makes of a forward controller's or broadcaster's ``value``.
+
+    None when it does as the real controller would; else the words: a value of the wrong
+    kind, or one the simulator does not follow (its broadcaster publishes every joint).
+    """
+    default = next(p.default for p in OWN_PARAMETERS[controller_type] if p.name == name)
+    kind = type(default)
+    if kind is list:
+        right = isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value)
+    else:
+        right = isinstance(value, kind)
+    if not right:
+        return f'{value!r} is not {_KIND_OF[kind]}'
+    if controller_type == JOINT_STATE_BROADCASTER and value != default:
+        return f'{value!r}: {_BROADCASTER_DOES[name]}' if name in _BROADCASTER_DOES else None
+    return None
+
+
+_EVERY_JOINT = "the simulator publishes every joint's position and velocity, in the robot's " \
+    'namespace'
+_BROADCASTER_DOES = {'use_local_topics': _EVERY_JOINT, 'joints': _EVERY_JOINT,
+                     'extra_joints': _EVERY_JOINT, 'interfaces': _EVERY_JOINT,
+                     'frame_id': 'joint_states carry no frame_id here',
+                     'publish_dynamic_joint_states': 'dynamic_joint_states goes out while it '
+                     'is read'}
+
+__all__ = ['BROADCASTER_PARAMETERS', 'CONTROLLER_WIDE', 'ControllerParameter',
+           'FORWARD_PARAMETERS', 'goal_settings', 'joint_constraints', 'own_parameter_problem',
+           'OWN_PARAMETERS', 'parameter_problem', 'READ_ONLY',
+           'trajectory_controller_parameters']

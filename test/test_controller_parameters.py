@@ -1,9 +1,12 @@
-"""joint_trajectory_controller's parameters (dh_robot_sim.controller_parameters), without ROS."""
+"""The controllers' parameters (dh_robot_sim.controller_parameters), without ROS."""
 
 import math
 
 from dh_robot_sim import load_preset
-from dh_robot_sim.controller_parameters import (goal_settings, parameter_problem, READ_ONLY,
+from dh_robot_sim.controller_manager import (FORWARD_COMMAND, JOINT_GROUP_POSITION,
+                                             JOINT_STATE_BROADCASTER)
+from dh_robot_sim.controller_parameters import (goal_settings, own_parameter_problem,
+                                                OWN_PARAMETERS, parameter_problem, READ_ONLY,
                                                 trajectory_controller_parameters)
 from dh_robot_sim.simulator import prepare_goal
 from dh_robot_sim.tolerances import NO_CHECK
@@ -108,3 +111,42 @@ def test_a_last_point_that_moves_is_refused_unless_allowed(three_joints):
         prepare_goal(three_joints, arrays, ([], []), 0.0, goal_settings(values.__getitem__))
     values['allow_nonzero_velocity_at_trajectory_end'] = True
     assert prepare_goal(three_joints, arrays, ([], []), 0.0, goal_settings(values.__getitem__))
+
+
+# forward_command_controller_parameters.yaml and joint_state_broadcaster_parameters.yaml
+# (Jazzy): every parameter each declares, with its default; all read-only, as there
+REAL_DEFAULTS = {
+    FORWARD_COMMAND: {'joints': [], 'interface_name': ''},
+    JOINT_STATE_BROADCASTER: {'use_local_topics': False, 'joints': [], 'extra_joints': [],
+                              'interfaces': [], 'use_urdf_to_filter': True,
+                              'frame_id': 'base_link', 'publish_dynamic_joint_states': True}}
+
+
+@pytest.mark.parametrize('kind', [FORWARD_COMMAND, JOINT_GROUP_POSITION, JOINT_STATE_BROADCASTER])
+def test_the_forward_controllers_and_the_broadcasters_parameters_are_the_real_ones(kind):
+    real = REAL_DEFAULTS[JOINT_STATE_BROADCASTER if kind == JOINT_STATE_BROADCASTER
+                         else FORWARD_COMMAND]
+    assert {p.name: p.default for p in OWN_PARAMETERS[kind]} == real
+    assert all(p.read_only for p in OWN_PARAMETERS[kind])
+    assert all(own_parameter_problem(kind, name, value) is None for name, value in real.items())
+
+
+@pytest.mark.parametrize('kind, name, value, words', [
+    (FORWARD_COMMAND, 'joints', 'joint1', "'joint1' is not a list of names"),
+    (FORWARD_COMMAND, 'joints', [1, 2], '[1, 2] is not a list of names'),
+    (FORWARD_COMMAND, 'interface_name', 3, '3 is not a string'),
+    (JOINT_STATE_BROADCASTER, 'use_local_topics', 'yes', "'yes' is not true or false"),
+    (JOINT_STATE_BROADCASTER, 'joints', ['joint1'], "['joint1']: the simulator publishes "
+     "every joint's position and velocity, in the robot's namespace"),
+    (JOINT_STATE_BROADCASTER, 'use_local_topics', True, 'True: the simulator publishes'),
+    (JOINT_STATE_BROADCASTER, 'frame_id', 'world', "'world': joint_states carry no frame_id"),
+    (JOINT_STATE_BROADCASTER, 'publish_dynamic_joint_states', False,
+     'False: dynamic_joint_states goes out while it is read'),
+])
+def test_a_value_the_simulator_does_not_follow_is_named(kind, name, value, words):
+    assert own_parameter_problem(kind, name, value).startswith(words)
+
+
+def test_a_forward_controllers_joints_and_the_urdf_filter_are_followed():
+    assert own_parameter_problem(FORWARD_COMMAND, 'joints', ('joint1', 'joint2')) is None
+    assert own_parameter_problem(JOINT_STATE_BROADCASTER, 'use_urdf_to_filter', False) is None

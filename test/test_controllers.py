@@ -4,7 +4,8 @@ import textwrap
 
 from control_msgs.action import FollowJointTrajectory
 from control_msgs.srv import QueryTrajectoryState
-from controller_manager_msgs.srv import ListControllers, SwitchController
+from controller_manager_msgs.srv import (ListControllers, LoadController, SwitchController,
+                                         UnloadController)
 from dh_robot_sim import load_preset
 import numpy as np
 import pytest
@@ -136,3 +137,28 @@ def test_a_forward_controller_switched_in_moves_the_arm_and_refuses_a_wrong_leng
     publisher.publish(Float64MultiArray(data=[0.0] * 6))  # inactive: ignored
     probe.spin_for(0.5)
     assert np.allclose(probe.states[-1].position, target, atol=1e-12)
+
+
+def test_the_forward_controller_and_the_broadcaster_are_nodes_with_their_parameters(cell,
+                                                                                    client):
+    probe = client.probe
+    forward = controller_parameters(probe, node_name='forward_position_controller')
+    assert forward['joints'] == list(PUMA.joint_names)
+    assert forward['interface_name'] == 'position'
+    broadcaster = controller_parameters(probe, node_name='joint_state_broadcaster')
+    assert {name: broadcaster[name] for name in (
+        'use_local_topics', 'joints', 'interfaces', 'frame_id',
+        'publish_dynamic_joint_states')} == {
+        'use_local_topics': False, 'joints': [], 'interfaces': [], 'frame_id': 'base_link',
+        'publish_dynamic_joint_states': True}
+    assert probe.set_parameters(node_name='forward_position_controller',
+                                interface_name='velocity')[0].successful is False
+    # unloaded, its node goes; loaded again, it comes back with the file's parameters
+    for service, kind in (('unload_controller', UnloadController),
+                          ('load_controller', LoadController)):
+        assert call(probe, kind, service, name='forward_position_controller').ok, service
+        present = service == 'load_controller'
+        assert probe.spin_until(lambda: ('forward_position_controller' in
+                                         probe.node.get_node_names()) == present, 10.0)
+    assert controller_parameters(probe, ['joints'], 'forward_position_controller') == {
+        'joints': list(PUMA.joint_names)}

@@ -7,7 +7,12 @@ What differs between rclpy releases, or reaches into rclpy's internals: kept in 
   the executor; rclpy has no public call for that.
 - ``guard_clock`` wraps the /clock subscription of a node's TimeSource, which rclpy keeps
   private, so that a /clock rclpy cannot take (a negative time) never ends the node.
+- ``declare_read_only`` gives an empty list parameter the string-array type through
+  rclpy's own table of parameters, which has no public call for it.
 """
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.parameter import Parameter
 
 try:
     from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
@@ -76,5 +81,24 @@ def compat_parameter_overrides(node):
     return tuple(getattr(node, '_parameter_overrides', {}))
 
 
-__all__ = ['compat_parameter_overrides', 'guard_clock', 'PublisherEventCallbacks',
-           'quiet_publisher', 'quiet_subscription', 'SubscriptionEventCallbacks', 'take_queued']
+def declare_read_only(node, name, default, description):
+    """
+    Declare ``name`` on ``node``, read-only and of any type; return its value at start-up.
+
+    An empty list is declared a string array, as the real controllers' are: rclpy would
+    take it for a byte array, so it is declared with a placeholder that rclpy's own table
+    of parameters (Node._parameters, Humble to Kilted) then holds as the empty list.
+    """
+    descriptor = ParameterDescriptor(description=description, read_only=True,
+                                     dynamic_typing=True)
+    empty = isinstance(default, list) and not default
+    value = node.declare_parameter(name, [''] if empty else default, descriptor).value
+    if empty and name not in compat_parameter_overrides(node):
+        node._parameters[name] = Parameter(name, Parameter.Type.STRING_ARRAY, [])
+        return []
+    return value
+
+
+__all__ = ['compat_parameter_overrides', 'declare_read_only', 'guard_clock',
+           'PublisherEventCallbacks', 'quiet_publisher', 'quiet_subscription',
+           'SubscriptionEventCallbacks', 'take_queued']

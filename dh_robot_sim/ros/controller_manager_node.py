@@ -10,10 +10,12 @@ is one system component, the simulator.
 
 from rcl_interfaces.msg import ParameterDescriptor
 
+from .controller_nodes import ControllerNode
 from .helper import Handoff, HelperThread
 from .lifecycle import shortened, StartupError
 from ..controller_manager import (ACTIVE, CONTROLLER_TYPES, ControllerManager, ControllerRefused,
                                   Hardware, INACTIVE, MAX_NAMES, UNCONFIGURED)
+from ..controller_parameters import OWN_PARAMETERS
 
 try:
     from controller_manager_msgs.msg import (ControllerState, HardwareComponentState,
@@ -56,6 +58,7 @@ class ControllerManagerNode:
         self._handoff = Handoff(node)
         self._helper = HelperThread(node, 'controller_manager', name=NODE_NAME)
         self.node = self._helper.node
+        self._own_nodes = {}  # controller name -> its ControllerNode, while loaded
         # read-only, as ros2_control's; an integer or a real number of Hz from a params file
         self.update_rate = self.node.declare_parameter(
             'update_rate', int(update_rate), ParameterDescriptor(
@@ -91,9 +94,11 @@ class ControllerManagerNode:
         manager = self.manager
         try:
             manager.load(name, controller_type)
+            self._add_own_node(name, controller_type)
             manager.configure(name, self._settings_of(name, controller_type))
         except ControllerRefused as refusal:
             manager.controllers.pop(name, None)
+            self._remove_own_node(name)
             return str(refusal)
         if active:
             switched = manager.switch([name], [], 2)
@@ -125,6 +130,17 @@ class ControllerManagerNode:
         problems += switched.messages
         self._changed()
         return problems
+
+    def _add_own_node(self, name, controller_type):
+        """Make a loaded controller's node, with its parameters (not the trajectory one's)."""
+        if controller_type in OWN_PARAMETERS and name not in self._own_nodes:
+            self._own_nodes[name] = ControllerNode(self._node, self._helper, name,
+                                                   controller_type, self._node.log.warn)
+
+    def _remove_own_node(self, name):
+        """Destroy an unloaded controller's node, if it has one; return False if it lives on."""
+        own = self._own_nodes.pop(name, None)
+        return own is None or own.destroy()
 
     def _on_node(self, work):
         """Run ``work()`` on the node's thread; return its answer, or a refusal if none."""
@@ -227,13 +243,23 @@ class ControllerManagerNode:
         return response
 
     def _load(self, request, response):
+        loaded = []
+
         def load(name):
             kind = self._settings_of(name, None).get('type')
             if not kind:
                 raise ControllerRefused(f"no type is given for controller '{shortened(name, 64)}'"
                                         f' (controller_manager parameter {name}.type)')
             self.manager.load(name, kind)
-        return self._lifecycle_call('load_controller', request, response, load)
+            loaded.append(kind)
+        self._lifecycle_call('load_controller', request, response, load)
+        if loaded:  # its node made here, on the manager's thread, not on the command path
+            try:
+                self._add_own_node(request.name, loaded[0])
+            except ControllerRefused as refusal:
+                self._on_node(lambda: self.manager.controllers.pop(request.name, None))
+                response.ok = self._refused('load_controller', refusal)
+        return response
 
     def _configure(self, request, response):
         def configure(name):
@@ -242,8 +268,10 @@ class ControllerManagerNode:
         return self._lifecycle_call('configure_controller', request, response, configure)
 
     def _unload(self, request, response):
-        return self._lifecycle_call('unload_controller', request, response,
-                                    self.manager.unload)
+        self._lifecycle_call('unload_controller', request, response, self.manager.unload)
+        if response.ok:
+            self._remove_own_node(request.name)
+        return response
 
     def _cleanup(self, request, response):
         return self._lifecycle_call('cleanup_controller', request, response,
@@ -272,8 +300,11 @@ class ControllerManagerNode:
         return response
 
     def destroy(self):
-        """Stop the thread and destroy the node; return False if the thread lives on."""
-        return self._helper.stop()
+        """Stop the threads and destroy the nodes; return False if a thread lives on."""
+        stopped = True
+        for name in list(self._own_nodes):  # released while their thread still spins
+            stopped = self._remove_own_node(name) and stopped
+        return self._helper.stop() and stopped
 
 
 def _snapshot(controller):

@@ -79,6 +79,8 @@ class Controllers:
         trajectories.publish_state_at(self.manager_node.update_rate)
         defaults = ([(controller_name, JOINT_TRAJECTORY)] if controller_name else []) + [
             (BROADCASTER_NAME, JOINT_STATE_BROADCASTER)]
+        # a controller's type, wherever the files gave it: load_controller looks it up
+        self._types = dict(listed.listed or defaults)
         for name, controller_type in listed.listed or defaults:
             self._spawn(name, controller_type, name not in inactive)
 
@@ -118,7 +120,13 @@ class Controllers:
             self._node.log.warn('controller not restarted', problem)
 
     def _settings_of(self, name, controller_type):
-        """Return the parameters of controller ``name``: its own, or the defaults."""
+        """
+        Return the parameters of controller ``name``: its own, or the defaults.
+
+        ``controller_type``: None for a controller not loaded yet: the type the files give it
+        (under controller_manager, or in its own section), if any.
+        """
+        controller_type = controller_type or self._types.get(name)
         joints = list(self._node.robot.joint_names)
         parameters = self._trajectories.parameters
         if controller_type == JOINT_TRAJECTORY:

@@ -62,6 +62,16 @@ class HelperThread:
         """Start spinning, once the helper's services are created."""
         self._thread.start()
 
+    def adopt(self, node):
+        """Spin ``node`` too, on this thread, until it is released."""
+        self._executor.add_node(node)
+        self._wake.trigger()
+
+    def release(self, node):
+        """Stop spinning ``node`` (adopted before)."""
+        self._executor.remove_node(node)
+        self._wake.trigger()
+
     def wake(self):
         """Wake the thread from rcl's wait: a coroutine it runs has something to do."""
         self._wake.trigger()
