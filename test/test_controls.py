@@ -1,4 +1,4 @@
-"""The panel's controls as plain data: joints from a URDF, degrees, and the D-H table."""
+"""The panel's controls as plain data: joints from a URDF, degrees, the D-H table, the IK."""
 
 import math
 import re
@@ -6,7 +6,7 @@ import re
 from dh_robot_sim import load_preset, PRESETS
 from dh_robot_sim.markers import readout_text
 from dh_robot_sim.panel.controls import (checked_cell, checked_joint_value, joint_controls,
-                                         readout_markdown, Table, TableRow)
+                                         PoseSolutions, readout_markdown, Table, TableRow)
 from dh_robot_sim.parameters import robot_from_parameters, robot_to_parameters
 from dh_robot_sim.robot import MAX_JOINTS
 from dh_robot_sim.urdf import robot_to_urdf
@@ -151,3 +151,36 @@ def test_a_table_whose_pose_is_not_three_numbers_is_refused_by_name():
     parameters['base_xyz'] = [0.0, 1.0]
     with pytest.raises(ValueError, match=re.escape('base_xyz is [0.0, 1.0], not three finite')):
         Table.from_parameters(parameters)
+
+
+# a Puma 560 pose clear of its singularities, whose solutions the limits leave several of
+PUMA_Q = np.radians([20.0, 30.0, -60.0, 10.0, 40.0, 30.0])
+
+
+def test_the_solutions_of_the_shown_pose_hold_where_the_robot_is_and_step_round_them():
+    puma = load_preset('puma560')
+    q = PUMA_Q
+    shown = PoseSolutions.of(puma, q, puma.fk(q))
+    count = len(shown.solutions)
+    assert count >= 2
+    np.testing.assert_allclose(shown.solutions.q[shown.index], q, rtol=0.0, atol=1e-9)
+    visited = [shown.step(by) for by in range(count)]
+    np.testing.assert_array_equal(visited[0], shown.solutions.q[shown.index])
+    np.testing.assert_array_equal(shown.step(count), visited[0])  # round the list
+    np.testing.assert_array_equal(shown.step(-1), visited[-1])
+    for other in visited:
+        np.testing.assert_allclose(puma.fk(other), puma.fk(q), rtol=0.0, atol=1e-9)
+    assert shown.markdown() == (f'{count} solutions of this pose; the robot is at '
+                                f'{shown.index + 1}: {shown.solutions.branches[shown.index]}')
+
+
+def test_no_solutions_are_shown_without_a_closed_form_or_for_another_robots_pose():
+    puma = load_preset('puma560')
+    q = PUMA_Q
+    moved = puma.fk(q)
+    moved[0, 3] += 1e-3  # the published pose is not this table's: another robot runs
+    assert PoseSolutions.of(puma, q, moved) is None
+    assert PoseSolutions.of(puma, q[:5], puma.fk(q)) is None
+    three = load_preset('default')
+    assert PoseSolutions.of(three, three.home, three.fk(three.home)) is None
+    assert PoseSolutions.of(None, q, puma.fk(q)) is None

@@ -259,6 +259,28 @@ def test_a_command_from_another_node_moves_the_controls(session):
                                   for n, v in zip(PUMA.joint_names, q)))
 
 
+def test_the_solutions_of_the_pose_are_counted_and_a_person_steps_the_arm_through_them(
+        session):
+    page, probe = session.page, session.probe
+    q = np.radians([20.0, 30.0, -60.0, 10.0, 40.0, 30.0])
+    probe.command_and_wait(PUMA.joint_names, q)
+    solutions = PUMA.ik_all(PUMA.fk(q))
+    words = f'{len(solutions)} solutions of this pose; the robot is at '
+    page.get_by_text(words).wait_for(timeout=STEP)
+    shown = page.get_by_text(words).inner_text()
+    page.get_by_role('button', name='Next solution', exact=True).click()
+
+    def at_another_solution():
+        now = np.array([session.state()[n] for n in PUMA.joint_names])
+        return (not np.allclose(now, q, atol=1e-6)
+                and np.allclose(PUMA.fk(now), PUMA.fk(q), rtol=0.0, atol=1e-9))
+    assert wait_until(at_another_solution, probe=session.probe)
+    assert wait_until(lambda: page.get_by_text(words).inner_text() != shown), shown
+    page.get_by_role('button', name='Previous solution', exact=True).click()
+    assert wait_until(lambda: np.allclose([session.state()[n] for n in PUMA.joint_names], q,
+                                          rtol=0.0, atol=1e-9), probe=session.probe)
+
+
 def test_an_idle_panel_sends_no_command(session):
     session.probe.spin_for(0.5)
     session.panel_commands.clear()

@@ -1,5 +1,7 @@
 """
-What dh_sim_panel's controls show and send, as plain data: joints, units and the D-H table.
+What dh_sim_panel's controls show and send, as plain data: joints, units, the D-H table.
+
+And the inverse kinematics' solutions of the pose shown, for an arm with a closed form.
 
 The panel shows angles in degrees, as the seed did, and lengths in meters; the node's
 parameters and topics are in radians and meters (REP 103). The joints and their limits
@@ -274,5 +276,49 @@ def readout_markdown(transform, manipulability=None):
     return '\n'.join(lines)
 
 
+SAME_POSE = 1e-6  # m and rad: the model's pose of q and the published one agree to this
+
+
+class PoseSolutions:
+    """
+    Every solution of the pose a robot shows at ``q``, and which of them ``q`` is.
+
+    ``solutions``: its ik_closed_form.Solutions; ``index``: the row nearest ``q``.
+    """
+
+    def __init__(self, solutions, index):
+        self.solutions, self.index = solutions, index
+
+    @classmethod
+    def of(cls, robot, q, pose):
+        """
+        Return the PoseSolutions of ``robot`` at ``q`` (rad / m), or None.
+
+        None when the robot has no closed form, or its pose at ``q`` is not ``pose`` (4x4,
+        m, the one published): then the table read is not the running robot's.
+        """
+        if robot is None or len(q) != robot.dof:
+            return None
+        reached = robot.fk(q)
+        if not np.allclose(reached, pose, rtol=0.0, atol=SAME_POSE):
+            return None
+        solutions = robot.ik_all(reached)
+        if not solutions:
+            return None
+        return cls(solutions, int(np.argmin(np.abs(solutions.q - q).sum(axis=1))))
+
+    def step(self, by):
+        """Return the configuration ``by`` rows on from this one, round the list."""
+        return self.solutions.q[(self.index + by) % len(self.solutions)]
+
+    def markdown(self):
+        """Return the count, and which one the robot is at with its branch, in words."""
+        count = len(self.solutions)
+        branch = self.solutions.branches[self.index]
+        return (f'{count} solution{"s" if count != 1 else ""} of this pose; the robot is at '
+                f'{self.index + 1}: {branch}')
+
+
 __all__ = ['checked_cell', 'checked_joint_value', 'DEGREE', 'joint_controls', 'JointControl',
-           'METER', 'PRISMATIC', 'readout_markdown', 'Table', 'TableRow']
+           'METER', 'PoseSolutions', 'PRISMATIC', 'readout_markdown', 'SAME_POSE', 'Table',
+           'TableRow']

@@ -24,10 +24,10 @@ from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .controls import joint_controls, Table
+from .controls import joint_controls, PoseSolutions, Table
 from .page import Page
 from ..kinematics import matrix_to_quaternion
-from ..parameters import ROBOT_PARAMETERS, to_radians
+from ..parameters import robot_from_parameters, ROBOT_PARAMETERS, to_radians
 from ..presets import preset_parameters
 from ..ros.compat import quiet_publisher, quiet_subscription, take_queued
 from ..ros.conversions import pose_to_matrix, spec_from_marker
@@ -57,6 +57,8 @@ class PanelNode(Node):
         self._state = self._shown_state = self._pose = self._manipulability = None
         self._pending_target = None
         self._marker_frame = None  # frame_id of the robot's markers
+        self._robot = None  # the Robot of the table read last, for its IK solutions
+        self._solutions = None  # the PoseSolutions of the pose shown, when it has some
         self._table_stale = False  # a parameter event named the table since the last read
         self._table_read_at = -math.inf  # monotonic s of the last read
         self._table_epoch = 0  # one more each time a chosen preset replaces the node's table
@@ -235,10 +237,27 @@ class PanelNode(Node):
             transform = pose_to_matrix(self._pose.pose)
             if np.all(np.isfinite(transform)):  # a spoofed pose may hold NaN
                 self.page.show_pose(transform, self._manipulability)
+                self._show_solutions(state, transform)
             self._pose = None
         if self._pending_target is not None:
             self.targets.publish(self._pending_target)
             self._pending_target = None
+
+    def _show_solutions(self, state, transform):
+        """Show the IK solutions of the pose ``transform`` the robot shows at ``state``."""
+        robot = self._robot
+        self._solutions = None
+        if state is not None and robot is not None and tuple(state.name) == robot.joint_names:
+            self._solutions = PoseSolutions.of(robot, np.array(state.position), transform)
+        self.page.show_solutions(self._solutions.markdown() if self._solutions else '')
+
+    def step_solution(self, by):
+        """Command the robot to the solution ``by`` on from the one shown (ROS thread)."""
+        if self._solutions is None:
+            self.page.show_answer('no solutions of this pose to step through')
+            return
+        self.commands.publish(JointState(name=list(self._robot.joint_names),
+                                         position=self._solutions.step(by).tolist()))
 
     # ------------------------------------------------------------------ what arrives
     def _on_markers(self, array):
@@ -320,6 +339,10 @@ class PanelNode(Node):
             except (KeyError, TypeError, ValueError) as error:
                 return self._refused(f'the D-H table: {error}')
             self.page.table.show(table, preset)
+            try:
+                self._robot = robot_from_parameters(values)
+            except ValueError:  # a table the node would refuse: no solutions are shown
+                self._robot = None
         future.add_done_callback(answered)
 
 

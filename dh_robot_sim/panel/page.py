@@ -3,9 +3,9 @@ dh_sim_panel's page on a viser server: the layout, the joints, the D-H table and
 
 Plain parts, without rclpy: ``Page`` takes ``hand(work)``, which runs ``work()`` on the ROS
 thread, and ``simulator``, what the page asks of the simulator (``command``, ``call``,
-``choose_preset``, ``target``), and is told what the simulator publishes and answers
-(``joints.rebuild`` and ``joints.show``, ``show_pose``, ``table.show``, ``apply_markers``,
-``show_answer``, ``show_note``). Every value a page sends
+``choose_preset``, ``target``, ``step_solution``), and is told what the simulator publishes
+and answers (``joints.rebuild`` and ``joints.show``, ``show_pose``, ``table.show``,
+``apply_markers``, ``show_answer``, ``show_note``, ``show_solutions``). Every value a page sends
 is checked before it is used, as if it came from a hostile peer: a browser, or a
 hand-made websocket client, may send anything.
 """
@@ -26,6 +26,7 @@ from ..robot import JOINT_TYPES, TABLE_FIELDS
 DRAG_PAUSE = 0.5  # s without a drag update after which the gizmo follows the tool again
 EDIT_PAUSE = 1.0  # s after a person's last edit of a joint before its control follows again
 BUTTONS = ('Home', 'Random', 'Set', 'Workspace', 'Save')
+NO_SOLUTIONS = 'no closed-form inverse kinematics for this robot'
 _LABELS = {'theta': 'θ', 'alpha': 'α', 'joint_min': 'min', 'joint_max': 'max',
            'joint_offset': 'offset'}
 
@@ -55,6 +56,10 @@ class Page:
             self.answer = gui.add_markdown('')
         with gui.add_folder('Readout'):
             self.readout = gui.add_markdown('')
+        with gui.add_folder('Solutions'):
+            self.solutions = gui.add_markdown(NO_SOLUTIONS)
+            for label, by in (('Previous solution', -1), ('Next solution', 1)):
+                gui.add_button(label).on_click(self._stepped(by))
         self.table = TableEditor(server, simulator, hand, self.show_answer)
         self.robot = MarkerViewer(server.scene, '/robot')
         self.workspace = MarkerViewer(server.scene, '/workspace')
@@ -68,6 +73,17 @@ class Page:
             if event.client is not None:
                 self._hand(lambda: self._simulator.call(service))
         return clicked
+
+    def _stepped(self, by):
+        """Return a solution button's handler: the arm moves ``by`` solutions on (ROS thread)."""
+        def clicked(event):
+            if event.client is not None:
+                self._hand(lambda: self._simulator.step_solution(by))
+        return clicked
+
+    def show_solutions(self, text):
+        """Show how many inverse-kinematics solutions the shown pose has, and which it is."""
+        self.solutions.content = text or NO_SOLUTIONS
 
     def show_answer(self, text):
         """Show a service's or the parameters' answer under the buttons."""
@@ -367,5 +383,5 @@ class Gizmo:
             self._simulator.target(position, self._held)
 
 
-__all__ = ['BUTTONS', 'DRAG_PAUSE', 'EDIT_PAUSE', 'Gizmo', 'JointControls', 'Page',
-           'TableEditor']
+__all__ = ['BUTTONS', 'DRAG_PAUSE', 'EDIT_PAUSE', 'Gizmo', 'JointControls', 'NO_SOLUTIONS',
+           'Page', 'TableEditor']
