@@ -349,9 +349,10 @@ def _closed_form_result(robot, target, q0, tolerance, accept):
 
     None (search instead) when the robot has no closed form, or the pose no solution
     inside the limits. Nearest: the least sum of squared joint differences, whole turns
-    told apart. ``q0`` itself is the answer when it is a solution to 1e-9; a solution
-    ``accept`` refuses gives way to the next nearest, and the nearest is the answer when
-    it refuses them all (every solution is known: no search finds another).
+    told apart; of solutions equally near, the one ik_all lists first. ``q0`` itself is
+    the answer when it is a solution to 1e-9; a solution ``accept`` refuses gives way to
+    the next nearest, and the nearest is the answer when it refuses them all (every
+    solution is known: no search finds another).
     """
     solver = closed_form(robot)
     if solver is None:

@@ -9,6 +9,7 @@ from dh_robot_sim.ik import (IkSolver, into_limits, MAX_ITERATIONS, RANDOM_STATE
                              shared_start_table, solve_ik, START_SAMPLES, start_samples,
                              START_WORK, StartTable, TOLERANCE)
 from dh_robot_sim.kinematics import translation
+from dh_robot_sim.parameters import robot_from_parameters, robot_to_parameters
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
@@ -512,3 +513,18 @@ def test_robot_ik_shares_one_table_beside_the_robot_and_drops_it_with_the_robot(
     assert alive() is None  # the shared table does not keep its robot alive
     assert kept() is None  # and goes with it
     assert shared_start_table(twin, sample=False) is twin_table
+
+
+def test_of_two_solutions_equally_near_the_guess_the_one_listed_first_is_the_answer():
+    # joint 6 free over two turns: a target with it at pi is as near -pi as +pi from 0
+    table = robot_to_parameters(load_preset('puma560'))
+    table['joint_min'], table['joint_max'] = [-2 * math.pi] * 6, [2 * math.pi] * 6
+    robot = robot_from_parameters(table)
+    q = np.radians([20.0, 30.0, -60.0, 10.0, 40.0, 180.0])
+    guess = np.append(q[:5], 0.0)
+    listed = [row for row in robot.ik_all(robot.fk(q)).q
+              if np.allclose(row[:5], q[:5], rtol=0.0, atol=1e-9)]
+    assert [row[5] for row in listed] == [-math.pi, math.pi]
+    answer = robot.ik(robot.fk(q), q0=guess)
+    assert answer.success and answer.iterations == 0
+    np.testing.assert_array_equal(answer.q, listed[0])
