@@ -7,8 +7,11 @@ from control_msgs.srv import QueryTrajectoryState
 from controller_manager_msgs.srv import (ListControllers, LoadController, SwitchController,
                                          UnloadController)
 from dh_robot_sim import load_preset
+from dh_robot_sim.ros.controllers import ControllersFile
+from dh_robot_sim.ros.lifecycle import init_or_report
 import numpy as np
 import pytest
+import rclpy
 from rclpy.action import ActionClient
 from ros_harness import controller_parameters, FollowClient, goal_of, Simulator
 from std_msgs.msg import Float64MultiArray
@@ -162,3 +165,18 @@ def test_the_forward_controller_and_the_broadcaster_are_nodes_with_their_paramet
                                          probe.node.get_node_names()) == present, 10.0)
     assert controller_parameters(probe, ['joints'], 'forward_position_controller') == {
         'joints': list(PUMA.joint_names)}
+
+
+def test_the_files_are_those_of_the_command_line_the_program_started_rclpy_with(tmp_path):
+    path = tmp_path / 'ros2_controllers.yaml'
+    path.write_text(CONTROLLERS_YAML)
+    given = ['dh_sim_node', '--ros-args', '-p', 'preset:=puma560', '--params-file', str(path)]
+    assert init_or_report('dh_sim_node', given)  # as main(args) starts it, not from sys.argv
+    try:
+        listed = ControllersFile()
+    finally:
+        rclpy.try_shutdown()
+    assert [name for name, _ in listed.listed] == ['arm_controller', 'joint_state_broadcaster',
+                                                   'hand_controller',
+                                                   'forward_position_controller']
+    assert listed.sections['forward_position_controller']['interface_name'] == 'position'

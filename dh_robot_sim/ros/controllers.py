@@ -12,12 +12,11 @@ goals, does not follow its topic, and holds the arm if it was moving; an inactiv
 broadcaster publishes no joint_states; an inactive forward controller ignores its commands.
 """
 
-import sys
-
 import yaml
 
 from .controller_manager_node import ControllerManagerNode, manager_available
 from .forward_controller import ForwardCommandController
+from .lifecycle import command_line
 from ..controller_manager import (ACTIVE, CONTROLLER_TYPES, controllers_in, FORWARD_COMMAND,
                                   JOINT_GROUP_POSITION, JOINT_STATE_BROADCASTER,
                                   JOINT_TRAJECTORY, node_sections, params_files)
@@ -30,13 +29,14 @@ class ControllersFile:
     """
     The controllers the params files of the command line give, and their own parameters.
 
+    ``argv``: the command line; by default the one the program started rclpy with.
     ``listed``: [(name, type)] in the files' order (controller_manager's first);
     ``sections``: name -> its ``ros__parameters``, merged over the files.
     """
 
     def __init__(self, argv=None):
         self.listed, self.sections = [], {}
-        for path in params_files(sys.argv if argv is None else argv):
+        for path in params_files(command_line() if argv is None else argv):
             try:
                 with open(path, encoding='utf-8') as stream:
                     document = yaml.safe_load(stream)

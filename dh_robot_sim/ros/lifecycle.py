@@ -18,6 +18,7 @@ from rclpy.logging import get_logger
 
 LOG_LENGTH = 300  # characters of a logged line: a peer's long list or string is cut
 ENDING = threading.Event()  # set once a signal, or the end of the context, ends the program
+_COMMAND_LINE = []  # the arguments rclpy was started with by init_or_report
 
 
 class StartupError(Exception):
@@ -31,6 +32,7 @@ def shortened(text, limit=LOG_LENGTH):
 
 def init_or_report(program, args):
     """Start rclpy with ``args``; return False, after one error line, if rcl refuses them."""
+    _COMMAND_LINE[:] = list(sys.argv if args is None else args)
     try:
         rclpy.init(args=args)
     except Exception as error:  # noqa: B902 - rcl's parse errors come as its own RCLError
@@ -39,6 +41,11 @@ def init_or_report(program, args):
               file=sys.stderr)
         return False
     return True
+
+
+def command_line():
+    """Return the arguments the program started rclpy with (``sys.argv`` unless given)."""
+    return list(_COMMAND_LINE) or list(sys.argv)
 
 
 def failure_line(error):
@@ -197,6 +204,6 @@ def _quiet_once_ended(unraisable):
         sys.__unraisablehook__(unraisable)
 
 
-__all__ = ['failure_line', 'FailureReport', 'init_or_report', 'LOG_LENGTH', 'run_node',
-           'shortened', 'spin_resiliently', 'spin_until_shutdown', 'StartupError',
+__all__ = ['command_line', 'failure_line', 'FailureReport', 'init_or_report', 'LOG_LENGTH',
+           'run_node', 'shortened', 'spin_resiliently', 'spin_until_shutdown', 'StartupError',
            'ThrottledLog']
