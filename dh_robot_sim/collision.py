@@ -27,7 +27,7 @@ OBSTACLE_SHAPES = (BOX, SPHERE, CYLINDER)
 SMALLEST_OBSTACLE = 1e-4  # m: a thinner scale is refused
 LARGEST_OBSTACLE = 1e3  # m: a larger scale is refused
 MAX_OBSTACLES = 100  # every check costs in proportion; more are refused
-SLICE_ELEMENTS = 450  # numpy keeps the interpreter's lock through loops of up to 500
+BATCH_ELEMENTS = 450  # values of a batch's self pairs computed at a time: small arrays
 DEEPER = 1e-9  # m: a pair that overlaps more than this further has gone deeper
 # What one sweep may check, in units of a segment pair's check (about 0.25 us here in a
 # batch): a box's costs BOX_COST of them, a cylinder's CYLINDER_COST. About 5 ms.
@@ -579,10 +579,9 @@ class CollisionChecker:
         """Write the self pairs' signed distances (m) into ``out`` (..., P)."""
         starts, stops = ends[..., 0, :3], ends[..., 1, :3]
         first, second = self._self_first, self._self_second
-        # In slices that numpy runs through without letting the interpreter's lock go:
-        # each time it does, a helper busy in Python (a dense ~/workspace) may keep it up
-        # to the switch interval, and a 2 ms check of 4,851 pairs took 230 ms beside one.
-        rows = max(16, SLICE_ELEMENTS // (3 * int(np.prod(ends.shape[:-3], dtype=int))))
+        batch = ends.shape[:-3]
+        rows = max(16, BATCH_ELEMENTS // (3 * int(np.prod(batch, dtype=int)))) if batch \
+            else max(len(first), 1)
         for at in range(0, len(first), rows):
             j, k = first[at:at + rows], second[at:at + rows]
             np.subtract(_segment_gap(starts[..., j, :], stops[..., j, :], starts[..., k, :],

@@ -12,7 +12,7 @@ each mechanism and the measurement behind it. Never imports rclpy.
 STALL_BOUND = 0.05
 # s: the interpreter's switch interval in dh_sim_node (Python's default is 5 ms). A helper
 # thread busy in Python keeps the lock this long each time the command path's numpy lets
-# it go, and one check of a large robot lets it go a few hundred times.
+# it go, and one step of a large robot lets it go many times.
 SWITCH_INTERVAL = 0.0005
 # A collision check costing this much (in CHECK_BUDGET units, about 0.5 ms: a 100-joint
 # arm's 4,851 self pairs cost 2.5 times that) is made at most once an
