@@ -23,6 +23,7 @@ representative solution, its branch marked degenerate. Never imports rclpy.
 
 from dataclasses import dataclass
 from functools import lru_cache
+from itertools import product
 import math
 from math import acos, atan2, cos, hypot, sin, sqrt
 import weakref
@@ -312,11 +313,10 @@ class _Wrist:
         self.lower, self.upper = robot.lower.copy(), robot.upper.copy()
         self.revolute = robot.is_revolute.copy()
         spans = np.where(self.revolute, self.upper - self.lower, 0.0)
-        counts = np.floor((spans + 2.0 * _LIMIT_SLACK) / _TWO_PI).astype(int) + 1
-        grid = np.stack(np.meshgrid(*[np.arange(c) for c in counts], indexing='ij'), -1)
-        self.turn_counts = grid.reshape(-1, robot.dof).astype(float)
-        self.turns = _TWO_PI * self.turn_counts
-        self.single = len(self.turns) == 1
+        # (lower, upper, revolute, whether another turn can fit) of each joint
+        self._limits = tuple(zip(self.lower.tolist(), self.upper.tolist(),
+                                 self.revolute.tolist(),
+                                 (spans + 2.0 * _LIMIT_SLACK >= _TWO_PI).tolist()))
 
     def pose_vectors(self, rows):
         """Return (wrist point, R g6, R gv) of the target's rows: world frame, m and unit."""
@@ -336,20 +336,40 @@ class _Wrist:
         Return (q, rows): the solutions ``base`` (M x dof) inside the limits, whole turns too.
 
         Each revolute joint is first turned to its lowest value not below its lower limit,
-        then by every further turn that fits; q is N x dof (rad / m), rows the index in
-        ``base`` of each.
+        then by every further turn that fits, the last joint's turns first; q is N x dof
+        (rad / m), rows the index in ``base`` of each. In plain Python: for the few
+        solutions of one pose, numpy's cost per call is most of the time.
         """
-        lower, upper, revolute = self.lower, self.upper, self.revolute
-        turned = np.where(revolute, lower + np.mod(base - lower + _LIMIT_SLACK, _TWO_PI)
-                          - _LIMIT_SLACK, base)
-        room = upper + _LIMIT_SLACK - turned
-        counts = np.where(revolute, np.floor(room / _TWO_PI) + 1.0,
-                          (room >= 0.0) & (turned >= lower - _LIMIT_SLACK))
-        if self.single:
-            rows = np.flatnonzero(counts.min(axis=1) >= 1.0)
-            return np.clip(turned[rows], lower, upper), rows
-        rows, columns = np.nonzero(np.all(self.turn_counts < counts[:, None, :], axis=2))
-        return np.clip(turned[rows] + self.turns[columns], lower, upper), rows
+        kept, rows = [], []
+        for index, solution in enumerate(base):
+            row, options = [], None
+            for joint, (value, (low, high, revolute, turns)) in enumerate(
+                    zip(solution, self._limits)):
+                if revolute:
+                    value = low + (value - low + _LIMIT_SLACK) % _TWO_PI - _LIMIT_SLACK
+                elif value < low - _LIMIT_SLACK:
+                    break
+                if value > high + _LIMIT_SLACK:
+                    break
+                row.append(low if value < low else high if value > high else value)
+                if turns and value + _TWO_PI <= high + _LIMIT_SLACK:
+                    options = options or {}
+                    more = [value + _TWO_PI]
+                    while more[-1] + _TWO_PI <= high + _LIMIT_SLACK:
+                        more.append(more[-1] + _TWO_PI)
+                    options[joint] = [min(v, high) for v in more]
+            else:
+                if options is None:
+                    kept.append(row)
+                    rows.append(index)
+                    continue
+                choices = [[v] + options.get(j, []) for j, v in enumerate(row)]
+                for combination in product(*choices):
+                    kept.append(combination)
+                    rows.append(index)
+        if not kept:
+            return np.empty((0, len(self._limits))), np.empty(0, dtype=np.intp)
+        return np.array(kept, dtype=float), np.array(rows, dtype=np.intp)
 
     def orient(self, back6, backv):
         """
@@ -395,11 +415,12 @@ def _wrist_at(axis, h5, h6, q5):
     return c5, s5, turned, sqrt(_dot(straight, straight))
 
 
-def _undo(h, q, v):
-    """Return R3^T R2^T R1^T v: ``v`` turned by -q[i] about each axis h[i], the first first."""
+def _undo(h, q, u, v):
+    """Return R3^T R2^T R1^T applied to ``u`` and ``v``: each turned by -q[i] about h[i]."""
     for k, angle in zip(h, q):
-        v = _rotate(k, cos(angle), -sin(angle), v)
-    return v
+        c, s = cos(angle), -sin(angle)
+        u, v = _rotate(k, c, s, u), _rotate(k, c, s, v)
+    return u, v
 
 
 class _SphericalWrist(_Wrist):
@@ -527,8 +548,8 @@ class _SphericalWrist(_Wrist):
             for q1, q2, right, shoulder_merged in shoulders:
                 arm = (q1, q2, 0.0 if self.prismatic else q3)
                 up = None if self.prismatic else self.elbow_up(q2, v)
-                for q4, q5, q6, noflip, straight in self.orient(_undo(h, arm, turned6),
-                                                                _undo(h, arm, turnedv)):
+                for q4, q5, q6, noflip, straight in self.orient(*_undo(h, arm, turned6,
+                                                                       turnedv)):
                     solutions.append((q1, q2, q3, q4, q5, q6))
                     keys.append((right, up, noflip, _parts(shoulder_merged, elbow_merged,
                                                            straight)))
@@ -814,7 +835,7 @@ def _solutions(solver, rows):
     if not base:
         return Solutions(np.empty((0, len(solver.lower))), (), (), 0, distance, reason,
                          solver.family)
-    q, rows_of = solver.inside(np.array(base))
+    q, rows_of = solver.inside(base)
     kinds = tuple(_branch(*key) for key in keys)
     if not len(rows_of):
         reason = f'outside the limits: {len(base)} solutions, none inside'
