@@ -26,7 +26,8 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  #
 
 # The child processes, their programs and ports: one implementation, test/processes.py.
 sys.path.append(os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, 'test'))
-from processes import Child, executable, free_port  # noqa: E402, F401, I100
+from processes import (Child, executable, FORWARD_CONTROLLER, free_port,  # noqa: E402, F401, I100
+                       PUMA_CONTROLLERS)
 
 
 class Process(Child):

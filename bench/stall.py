@@ -76,24 +76,7 @@ GOAL = 0.05
 # at them (doc/security.md's 'What is left'): {row name's start: its size, in the unit named}.
 UNBOUNDED = {'joint_commands': (8.0, 'MB'),
              'set_parameters_atomically, preset 3,000': (3.0, '1,000 parameters')}
-TRAJECTORY_CONTROLLER, FORWARD = 'joint_trajectory_controller', 'forward_position_controller'
-# As a ros2_control demo writes one: the forward controller claims the arm's interfaces too,
-# so it waits inactive until a switch.
-CONTROLLERS_FILE = f"""\
-controller_manager:
-  ros__parameters:
-    update_rate: 100
-    {TRAJECTORY_CONTROLLER}:
-      type: joint_trajectory_controller/JointTrajectoryController
-    joint_state_broadcaster:
-      type: joint_state_broadcaster/JointStateBroadcaster
-    {FORWARD}:
-      type: forward_command_controller/ForwardCommandController
-{FORWARD}:
-  ros__parameters:
-    joints: [joint1, joint2, joint3, joint4, joint5, joint6]
-    interface_name: position
-"""
+TRAJECTORY_CONTROLLER, FORWARD = 'joint_trajectory_controller', harness.FORWARD_CONTROLLER
 
 
 def largest_arm():
@@ -551,7 +534,7 @@ def main():
     only_goals = sys.argv[1:] == ['--goals']
     arm = largest_arm()
     controllers = tempfile.NamedTemporaryFile('w', suffix='.yaml')
-    controllers.write(CONTROLLERS_FILE)
+    controllers.write(harness.PUMA_CONTROLLERS)
     controllers.flush()
     simulator = harness.Process.simulator('-p', 'preset:=puma560',
                                           '-p', f'workspace_samples:={MAX_WORKSPACE_SAMPLES}',

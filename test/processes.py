@@ -18,6 +18,25 @@ import tempfile
 _PR_SET_PDEATHSIG = 1
 NOT_INSTALLED = 'needs dh_robot_sim installed: make build, then source install/setup.bash'
 CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
+FORWARD_CONTROLLER = 'forward_position_controller'
+# A ros2_controllers.yaml for the Puma 560, as a ros2_control demo writes one: the
+# trajectory controller, the broadcaster, and a forward controller that claims the arm's
+# interfaces too, so that it waits inactive until a switch.
+PUMA_CONTROLLERS = f"""\
+controller_manager:
+  ros__parameters:
+    update_rate: 100
+    joint_trajectory_controller:
+      type: joint_trajectory_controller/JointTrajectoryController
+    joint_state_broadcaster:
+      type: joint_state_broadcaster/JointStateBroadcaster
+    {FORWARD_CONTROLLER}:
+      type: forward_command_controller/ForwardCommandController
+{FORWARD_CONTROLLER}:
+  ros__parameters:
+    joints: [joint1, joint2, joint3, joint4, joint5, joint6]
+    interface_name: position
+"""
 
 
 def executable(name):

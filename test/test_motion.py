@@ -255,23 +255,13 @@ def test_a_trajectory_too_long_too_late_or_too_fast_is_refused():
         Trajectory(puma(), ['joint1'], [1.0, 1e5], [[0.0], [0.1]], [[0.0], [1e300]])
 
 
-def test_the_largest_allowed_cubic_stays_finite_and_inside_the_limits():
+@pytest.mark.parametrize('accelerations', [None, [[-1e6], [1e6]]])
+def test_the_largest_allowed_cubic_and_quintic_stay_finite_and_inside_the_limits(
+        accelerations):
     robot = puma()
     trajectory = Trajectory(robot, ['joint1'], [1e-6, 1e6], [[robot.lower[0]], [robot.upper[0]]],
-                            [[1e6], [-1e6]])
-    motion = Motion(velocity_limits(0.0, 6), 0.01)
-    motion.follow(trajectory, 0.0, np.zeros(6))
-    q = np.zeros(6)
-    for now in (0.0, 5e-7, 1.0, 1e3, 5e5, 999999.0, 1e6 + 1.0):
-        q, _ = motion.step(q, now, robot.lower, robot.upper)
-        assert np.all(np.isfinite(q)) and robot.lower[0] <= q[0] <= robot.upper[0]
-
-
-def test_the_largest_allowed_quintic_stays_finite_and_inside_the_limits():
-    robot = puma()
-    trajectory = Trajectory(robot, ['joint1'], [1e-6, 1e6], [[robot.lower[0]], [robot.upper[0]]],
-                            [[1e6], [-1e6]], [[-1e6], [1e6]])
-    assert trajectory.accelerations is not None
+                            [[1e6], [-1e6]], accelerations)
+    assert (trajectory.accelerations is not None) == (accelerations is not None)
     motion = Motion(velocity_limits(0.0, 6), 0.01)
     motion.follow(trajectory, 0.0, np.zeros(6))
     q = np.zeros(6)

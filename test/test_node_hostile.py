@@ -31,6 +31,7 @@ from dh_robot_sim.ros.qos import OBSTACLES
 from geometry_msgs.msg import PoseStamped
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
+from processes import FORWARD_CONTROLLER, PUMA_CONTROLLERS
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters, SetParametersAtomically
@@ -128,7 +129,7 @@ link_radius = st.tuples(st.just('radius'), st.sampled_from(
     [2.2250738585072014e-308, 5e-324, 1e-300, 9.99e-5, 1e-4, 1e-3, 1.0, 1.0001, 1e300]))
 # The controller manager's services with any names and values, and a forward controller's
 # commands of any length and value (FORWARD, left inactive by the file, claimed by JTC).
-FORWARD = 'forward_position_controller'
+FORWARD = FORWARD_CONTROLLER
 CONTROLLERS = ['joint_trajectory_controller', 'joint_state_broadcaster', FORWARD]
 controller_names = st.lists(st.one_of(st.sampled_from(CONTROLLERS), names), max_size=4)
 manager_call = st.tuples(st.just('manager'), st.one_of(
@@ -157,20 +158,6 @@ actions = st.lists(st.one_of(set_parameter, repeated_preset, call_service, joint
                              obstacle_flood, raw_bytes, link_radius, manager_call,
                              forward_commands, caps_goal, query_state),
                    min_size=1, max_size=5)
-CONTROLLERS_FILE = f"""\
-controller_manager:
-  ros__parameters:
-    joint_trajectory_controller:
-      type: joint_trajectory_controller/JointTrajectoryController
-    joint_state_broadcaster:
-      type: joint_state_broadcaster/JointStateBroadcaster
-    {FORWARD}:
-      type: forward_command_controller/ForwardCommandController
-{FORWARD}:
-  ros__parameters:
-    joints: [joint1, joint2, joint3, joint4, joint5, joint6]
-    interface_name: position
-"""
 
 
 def obstacle_markers(drawn):
@@ -431,7 +418,7 @@ def peer(tmp_path_factory):
     context = rclpy.Context()
     rclpy.init(context=context)
     controllers = home / 'ros2_controllers.yaml'
-    controllers.write_text(CONTROLLERS_FILE)
+    controllers.write_text(PUMA_CONTROLLERS)
     simulator = Simulator('-p', 'preset:=puma560', '-p', 'workspace_samples:=2000',
                           '--params-file', str(controllers), cwd=str(home),
                           env={**os.environ, 'HOME': str(home)})
