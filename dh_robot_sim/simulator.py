@@ -259,7 +259,12 @@ def prepare_goal(robot, arrays, tolerances, goal_time, settings):
 
 
 class _Goal:
-    """A goal being followed: the caller's token, its names, trajectory and tolerances."""
+    """
+    A goal being followed: the caller's token, its names, trajectory and tolerances.
+
+    ``start`` and ``start_values`` are its trajectory's, as the motion had them: the motion
+    drops them once the last point is reached, and the goal is judged after that too.
+    """
 
     def __init__(self, token, names, trajectory, tolerances, start, start_values):
         self.token = token
