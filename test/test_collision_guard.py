@@ -308,6 +308,20 @@ def test_a_cell_prepared_apart_is_taken_whole_with_its_checker():
         expected(load_preset('puma560'), RAISED).distance, abs=1e-12)
 
 
+def test_a_cell_prepared_with_the_floor_checks_it_and_one_without_a_robot_has_no_checker():
+    # the link 5 cm above the floor: 5 cm less its radius from it, with the floor solid
+    made = guard(obstacles=(), robot=lying(0.05), floor=True)
+    prepared = made.prepare_cell(made.obstacles.copy())
+    made.take_cell(prepared)
+    assert made.current_checker() is prepared.checker and prepared.checker.floor
+    q = made.robot.home.copy()
+    made.observe(q)
+    assert made.distance == pytest.approx(
+        expected(made.robot, q, obstacles=(), floor=True).distance, abs=1e-12)
+    assert made.distance < 0.05  # without the floor, nothing would be near it: inf
+    assert CollisionGuard('warn').prepare_cell(made.obstacles.copy()).checker is None
+
+
 def test_a_cell_prepared_for_another_robot_or_floor_has_its_checker_built_again():
     made = guard(obstacles=())
     cell = made.obstacles.copy()

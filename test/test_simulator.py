@@ -10,7 +10,7 @@ from dh_robot_sim.collision_guard import CollisionGuard, describe_contact
 from dh_robot_sim.commands import CommandRefused
 from dh_robot_sim.motion import Trajectory, TrajectoryRefused, velocity_limits
 from dh_robot_sim.robot import MAX_JOINTS
-from dh_robot_sim.simulator import (end_velocity_problem, goal_start, GoalSettings,
+from dh_robot_sim.simulator import (END_VELOCITY, end_velocity_problem, goal_start, GoalSettings,
                                     prepare_goal, reference_at, sample_along, Simulator,
                                     Unreachable)
 from dh_robot_sim.tolerances import JointsRefused, NO_CHECK, Verdict
@@ -462,11 +462,18 @@ def test_a_trajectory_is_followed_and_stopped_and_takes_over_a_goal():
     assert run(sim, 1.0) == [] and sim.q[0] == 0.2
 
 
+def at_rest(reference, q):
+    """Assert that ``reference`` gives the joints at ``q``, at rest."""
+    np.testing.assert_array_equal(reference.positions, q)
+    np.testing.assert_array_equal(reference.velocities, np.zeros(len(q)))
+    np.testing.assert_array_equal(reference.accelerations, np.zeros(len(q)))
+
+
 def test_the_reference_at_a_time_is_the_splines_and_outside_the_trajectory_is_refused():
     sim = simulator()
     nothing = reference_at(sim.motion, sim.q, 0.0)
     assert nothing.problem == 'no trajectory is being followed'
-    np.testing.assert_array_equal(nothing.positions, PUMA.home)
+    at_rest(nothing, PUMA.home)
     sim.follow(partial([(1.0, {'joint2': 0.2}), (3.0, {'joint2': 0.6})],
                        velocities=[{'joint2': 0.3}, {'joint2': 0.0}]), 10.0, 'a joint_trajectory')
     # the cubic Hermite segment from (0.2, 0.3 rad/s) to (0.6, 0 rad/s) over h = 2 s, halfway:
@@ -488,7 +495,18 @@ def test_the_reference_at_a_time_is_the_splines_and_outside_the_trajectory_is_re
     late = reference_at(sim.motion, sim.q, 13.5)
     assert late.problem == ('13.500000000 s is after the last point of the trajectory being '
                             'followed (13.000000000 s)')
-    np.testing.assert_array_equal(late.positions, sim.q)
+    at_rest(late, sim.q)
+    at_rest(reference_at(sim.motion, sim.q, 9.5), sim.q)
+    # from the start, at rest where the joint was, to point 0: the first segment's cubic
+    start = reference_at(sim.motion, sim.q, 10.0)
+    assert start.problem is None and start.positions[1] == PUMA.home[1]
+    early = reference_at(sim.motion, sim.q, 10.5)
+    assert early.problem is None
+    np.testing.assert_allclose(early.positions[1], (PUMA.home[1] + 0.2) / 2 - 0.3 / 8,
+                               rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(early.accelerations[1], 0.3 / 1.0, rtol=0.0, atol=1e-12)
+    whole = reference_at(sim.motion, [0, 0, 0, 0, 0, 0], 12.0)  # whole numbers: the reals
+    assert whole.positions[1] == halfway.positions[1] and whole.positions.dtype == float
 
 
 def test_stopping_a_trajectory_ends_a_goal_and_leaves_a_paced_command_alone():
@@ -632,6 +650,7 @@ def test_a_last_point_that_moves_is_named_unless_allowed():
     end_velocity_problem(['joint1', 'joint2'], [0.0, 0.0])
     end_velocity_problem(['joint1', 'joint2'], [])
     end_velocity_problem(['joint1'], [1e-15])  # a planner's leftover: JTC's float epsilon
+    end_velocity_problem(['joint1', 'joint2'], [END_VELOCITY, -END_VELOCITY])  # not beyond it
     with pytest.raises(TrajectoryRefused):
         end_velocity_problem(['joint1'], [2e-7])
     with pytest.raises(TrajectoryRefused) as refused:
