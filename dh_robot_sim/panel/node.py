@@ -246,16 +246,15 @@ class PanelNode(Node):
     def _show_solutions(self, state, transform):
         """Show the IK solutions of the pose ``transform`` the robot shows at ``state``."""
         robot = self._robot
-        self._solutions = None
-        if state is not None and robot is not None and tuple(state.name) == robot.joint_names:
-            self._solutions = PoseSolutions.of(robot, np.array(state.position), transform)
+        named = state is not None and robot is not None and tuple(state.name) == robot.joint_names
+        self._solutions = PoseSolutions.of(robot, np.array(state.position), transform) \
+            if named else None
         self.page.show_solutions(self._solutions.markdown() if self._solutions else '')
 
     def step_solution(self, by):
         """Command the robot to the solution ``by`` on from the one shown (ROS thread)."""
         if self._solutions is None:
-            self.page.show_answer('no solutions of this pose to step through')
-            return
+            return self.page.show_answer('no solutions of this pose to step through')
         self.commands.publish(JointState(name=list(self._robot.joint_names),
                                          position=self._solutions.step(by).tolist()))
 
