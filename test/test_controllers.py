@@ -7,8 +7,8 @@ from control_msgs.srv import QueryTrajectoryState
 from controller_manager_msgs.srv import (ListControllers, LoadController, SwitchController,
                                          UnloadController)
 from dh_robot_sim import load_preset
+from dh_robot_sim.ros import lifecycle
 from dh_robot_sim.ros.controllers import ControllersFile
-from dh_robot_sim.ros.lifecycle import init_or_report
 import numpy as np
 import pytest
 import rclpy
@@ -167,11 +167,14 @@ def test_the_forward_controller_and_the_broadcaster_are_nodes_with_their_paramet
         'joints': list(PUMA.joint_names)}
 
 
-def test_the_files_are_those_of_the_command_line_the_program_started_rclpy_with(tmp_path):
+def test_the_files_are_those_of_the_command_line_the_program_started_rclpy_with(tmp_path,
+                                                                                monkeypatch):
+    # put back after: the other tests' nodes in this process read the command line too
+    monkeypatch.setattr(lifecycle, '_COMMAND_LINE', [])
     path = tmp_path / 'ros2_controllers.yaml'
     path.write_text(CONTROLLERS_YAML)
     given = ['dh_sim_node', '--ros-args', '-p', 'preset:=puma560', '--params-file', str(path)]
-    assert init_or_report('dh_sim_node', given)  # as main(args) starts it, not from sys.argv
+    assert lifecycle.init_or_report('dh_sim_node', given)  # as main(args), not sys.argv
     try:
         listed = ControllersFile()
     finally:
