@@ -388,6 +388,7 @@ def goal_operations(watcher, pid):
     watcher.call(restore, SwitchController.Request(
         activate_controllers=[TRAJECTORY_CONTROLLER], deactivate_controllers=[FORWARD],
         strictness=SwitchController.Request.BEST_EFFORT))
+    watcher.node.destroy_client(restore)
     rings = [obstacle_ring(100, shift=0.01 * (k % 10)) for k in range(10)]
     moved = [0]
 
@@ -403,10 +404,8 @@ def switching_commands(watcher):
     """
     Return (send, answers): a send() that switches, then commands; each switch's ``ok``.
 
-    send() makes the other controller active and commands it once the switch has answered.
-
     In turn: the forward controller in, and a command on its topic; the trajectory
-    controller back, and a 0.05 s trajectory on its topic. Each command goes once the
+    controller back, and a 0.05 s trajectory on its topic. Each command goes once its
     switch has answered.
     """
     switch = watcher.node.create_client(SwitchController, 'controller_manager/switch_controller')
@@ -419,19 +418,20 @@ def switching_commands(watcher):
 
     def send():
         k, sent[0] = sent[0], sent[0] + 1
-        value = 0.1 if k % 4 < 2 else 0.2
-        active, inactive = (FORWARD, TRAJECTORY_CONTROLLER) if k % 2 == 0 else (
-            TRAJECTORY_CONTROLLER, FORWARD)
+        values = [0.1 if k % 4 < 2 else 0.2] * len(names)
         if k % 2 == 0:
-            def command(future):
-                answers.append(future.result().ok)
-                forward.publish(Float64MultiArray(data=[value] * len(names)))
+            active, inactive = FORWARD, TRAJECTORY_CONTROLLER
+            publish = lambda: forward.publish(Float64MultiArray(data=values))  # noqa: E731
         else:
-            def command(future):
-                answers.append(future.result().ok)
-                point = JointTrajectoryPoint(positions=[value] * len(names),
-                                             time_from_start=Duration(nanosec=50_000_000))
-                arm.publish(JointTrajectory(joint_names=names, points=[point]))
+            active, inactive = TRAJECTORY_CONTROLLER, FORWARD
+            point = JointTrajectoryPoint(positions=values,
+                                         time_from_start=Duration(nanosec=50_000_000))
+            publish = lambda: arm.publish(  # noqa: E731
+                JointTrajectory(joint_names=names, points=[point]))
+
+        def command(future):
+            answers.append(future.result().ok)
+            publish()
         switch.call_async(SwitchController.Request(
             activate_controllers=[active], deactivate_controllers=[inactive],
             strictness=SwitchController.Request.STRICT)).add_done_callback(command)

@@ -352,12 +352,10 @@ class _Wrist:
                 if value > high + _LIMIT_SLACK:
                     break
                 row.append(low if value < low else high if value > high else value)
-                if turns and value + _TWO_PI <= high + _LIMIT_SLACK:
+                if turns and value + _TWO_PI <= high + _LIMIT_SLACK:  # another turn fits
                     options = options or {}
-                    more = [value + _TWO_PI]
-                    while more[-1] + _TWO_PI <= high + _LIMIT_SLACK:
-                        more.append(more[-1] + _TWO_PI)
-                    options[joint] = [min(v, high) for v in more]
+                    options[joint] = [min(value + turn * _TWO_PI, high) for turn in range(
+                        1, int((high + _LIMIT_SLACK - value) // _TWO_PI) + 1)]
             else:
                 if options is None:
                     kept.append(row)

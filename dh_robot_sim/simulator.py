@@ -95,22 +95,21 @@ def reference_at(motion, q, at):
     """
     positions = np.array(q, dtype=float)
     velocities, accelerations = np.zeros(len(q)), np.zeros(len(q))
-    trajectory = motion.trajectory
+    trajectory, problem = motion.trajectory, None
+    elapsed = None if trajectory is None else at - motion.start
     if trajectory is None:
-        return Reference(positions, velocities, accelerations,
-                         'no trajectory is being followed')
-    elapsed = at - motion.start
-    if elapsed < 0.0:
-        return Reference(positions, velocities, accelerations, f'{at:.9f} s is before the '
-                         f'start of the trajectory being followed ({motion.start:.9f} s)')
-    if elapsed > trajectory.duration:
-        return Reference(positions, velocities, accelerations, f'{at:.9f} s is after the '
-                         f'last point of the trajectory being followed '
-                         f'({motion.start + trajectory.duration:.9f} s)')
-    joints = trajectory.joints
-    positions[joints], velocities[joints] = trajectory.sample(elapsed, motion.start_values)
-    accelerations[joints] = trajectory.acceleration(elapsed, motion.start_values)
-    return Reference(positions, velocities, accelerations)
+        problem = 'no trajectory is being followed'
+    elif elapsed < 0.0:
+        problem = (f'{at:.9f} s is before the start of the trajectory being followed '
+                   f'({motion.start:.9f} s)')
+    elif elapsed > trajectory.duration:
+        problem = (f'{at:.9f} s is after the last point of the trajectory being followed '
+                   f'({motion.start + trajectory.duration:.9f} s)')
+    else:
+        joints = trajectory.joints
+        positions[joints], velocities[joints] = trajectory.sample(elapsed, motion.start_values)
+        accelerations[joints] = trajectory.acceleration(elapsed, motion.start_values)
+    return Reference(positions, velocities, accelerations, problem)
 
 
 @dataclass

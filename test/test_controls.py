@@ -160,7 +160,7 @@ PUMA_Q = np.radians([20.0, 30.0, -60.0, 10.0, 40.0, 30.0])
 def test_the_solutions_of_the_shown_pose_hold_where_the_robot_is_and_step_round_them():
     puma = load_preset('puma560')
     q = PUMA_Q
-    shown = PoseSolutions.of(puma, q, puma.fk(q))
+    shown = PoseSolutions.of(puma, puma.joint_names, q, puma.fk(q))
     count = len(shown.solutions)
     assert count >= 2
     np.testing.assert_allclose(shown.solutions.q[shown.index], q, rtol=0.0, atol=1e-9)
@@ -179,8 +179,11 @@ def test_no_solutions_are_shown_without_a_closed_form_or_for_another_robots_pose
     q = PUMA_Q
     moved = puma.fk(q)
     moved[0, 3] += 1e-3  # the published pose is not this table's: another robot runs
-    assert PoseSolutions.of(puma, q, moved) is None
-    assert PoseSolutions.of(puma, q[:5], puma.fk(q)) is None
+    assert PoseSolutions.of(puma, puma.joint_names, q, moved) is None
+    assert PoseSolutions.of(puma, puma.joint_names, q[:5], puma.fk(q)) is None
     three = load_preset('default')
-    assert PoseSolutions.of(three, three.home, three.fk(three.home)) is None
-    assert PoseSolutions.of(None, q, puma.fk(q)) is None
+    assert PoseSolutions.of(three, three.joint_names, three.home, three.fk(three.home)) is None
+    assert PoseSolutions.of(None, puma.joint_names, q, puma.fk(q)) is None
+    assert PoseSolutions.of(puma, puma.joint_names[::-1], q, puma.fk(q)) is None
+    assert PoseSolutions.robot_of({'joint_types': 'revolute'}) is None  # refused by the node
+    assert PoseSolutions.robot_of(robot_to_parameters(puma)) == puma

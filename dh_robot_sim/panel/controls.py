@@ -15,7 +15,7 @@ import xml.etree.ElementTree as ElementTree
 import numpy as np
 
 from ..kinematics import CONVENTIONS, STANDARD
-from ..parameters import POSE_PARAMETERS
+from ..parameters import POSE_PARAMETERS, robot_from_parameters
 from ..robot import JOINT_TYPES, MAX_JOINTS, PRISMATIC, REVOLUTE, TABLE_FIELDS
 
 DEGREE = '°'
@@ -290,15 +290,17 @@ class PoseSolutions:
         self.solutions, self.index = solutions, index
 
     @classmethod
-    def of(cls, robot, q, pose):
+    def of(cls, robot, names, q, pose):
         """
-        Return the PoseSolutions of ``robot`` at ``q`` (rad / m), or None.
+        Return the PoseSolutions of ``robot`` with its joints ``names`` at ``q`` (rad / m).
 
-        None when the robot has no closed form, or its pose at ``q`` is not ``pose`` (4x4,
-        m, the one published): then the table read is not the running robot's.
+        None when there is no robot, the names are not its joints, it has no closed form, or
+        its pose at ``q`` is not ``pose`` (4x4, m, the one published): then the table read
+        is not the running robot's.
         """
-        if robot is None or len(q) != robot.dof:
+        if robot is None or tuple(names) != robot.joint_names or len(q) != robot.dof:
             return None
+        q = np.asarray(q, dtype=float)
         reached = robot.fk(q)
         if not np.allclose(reached, pose, rtol=0.0, atol=SAME_POSE):
             return None
@@ -306,6 +308,14 @@ class PoseSolutions:
         if not solutions:
             return None
         return cls(solutions, int(np.argmin(np.abs(solutions.q - q).sum(axis=1))))
+
+    @staticmethod
+    def robot_of(parameters):
+        """Return the Robot of a node's robot parameters, or None for a table it refuses."""
+        try:
+            return robot_from_parameters(parameters)
+        except ValueError:
+            return None
 
     def step(self, by):
         """Return the configuration ``by`` rows on from this one, round the list."""

@@ -27,7 +27,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from .controls import joint_controls, PoseSolutions, Table
 from .page import Page
 from ..kinematics import matrix_to_quaternion
-from ..parameters import robot_from_parameters, ROBOT_PARAMETERS, to_radians
+from ..parameters import ROBOT_PARAMETERS, to_radians
 from ..presets import preset_parameters
 from ..ros.compat import quiet_publisher, quiet_subscription, take_queued
 from ..ros.conversions import pose_to_matrix, spec_from_marker
@@ -59,6 +59,7 @@ class PanelNode(Node):
         self._marker_frame = None  # frame_id of the robot's markers
         self._robot = None  # the Robot of the table read last, for its IK solutions
         self._solutions = None  # the PoseSolutions of the pose shown, when it has some
+        self._solved_for = None  # (robot, q) they were found for
         self._table_stale = False  # a parameter event named the table since the last read
         self._table_read_at = -math.inf  # monotonic s of the last read
         self._table_epoch = 0  # one more each time a chosen preset replaces the node's table
@@ -245,10 +246,11 @@ class PanelNode(Node):
 
     def _show_solutions(self, state, transform):
         """Show the IK solutions of the pose ``transform`` the robot shows at ``state``."""
-        robot = self._robot
-        named = state is not None and robot is not None and tuple(state.name) == robot.joint_names
-        self._solutions = PoseSolutions.of(robot, np.array(state.position), transform) \
-            if named else None
+        key = None if state is None else (self._robot, tuple(state.name), tuple(state.position))
+        if key is not None and key == self._solved_for:
+            return  # at rest the state comes again: the same solutions
+        self._solutions = None if key is None else PoseSolutions.of(*key, transform)
+        self._solved_for = key if self._solutions else None
         self.page.show_solutions(self._solutions.markdown() if self._solutions else '')
 
     def step_solution(self, by):
@@ -338,10 +340,7 @@ class PanelNode(Node):
             except (KeyError, TypeError, ValueError) as error:
                 return self._refused(f'the D-H table: {error}')
             self.page.table.show(table, preset)
-            try:
-                self._robot = robot_from_parameters(values)
-            except ValueError:  # a table the node would refuse: no solutions are shown
-                self._robot = None
+            self._robot = PoseSolutions.robot_of(values)
         future.add_done_callback(answered)
 
 

@@ -26,7 +26,8 @@ from ..robot import JOINT_TYPES, TABLE_FIELDS
 DRAG_PAUSE = 0.5  # s without a drag update after which the gizmo follows the tool again
 EDIT_PAUSE = 1.0  # s after a person's last edit of a joint before its control follows again
 BUTTONS = ('Home', 'Random', 'Set', 'Workspace', 'Save')
-NO_SOLUTIONS = 'no closed-form inverse kinematics for this robot'
+NO_SOLUTIONS = ('no solutions shown: the robot has no closed-form inverse kinematics, or '
+                'the table read is not the running robot')
 _LABELS = {'theta': 'θ', 'alpha': 'α', 'joint_min': 'min', 'joint_max': 'max',
            'joint_offset': 'offset'}
 
@@ -69,16 +70,17 @@ class Page:
 
     def _clicked(self, service):
         """Return a button's click handler: a person's click calls ``service`` (ROS thread)."""
-        def clicked(event):
-            if event.client is not None:
-                self._hand(lambda: self._simulator.call(service))
-        return clicked
+        return self._persons_click(lambda: self._simulator.call(service))
 
     def _stepped(self, by):
         """Return a solution button's handler: the arm moves ``by`` solutions on (ROS thread)."""
+        return self._persons_click(lambda: self._simulator.step_solution(by))
+
+    def _persons_click(self, work):
+        """Return a click handler that runs ``work()`` on the ROS thread, for a person's click."""
         def clicked(event):
             if event.client is not None:
-                self._hand(lambda: self._simulator.step_solution(by))
+                self._hand(work)
         return clicked
 
     def show_solutions(self, text):

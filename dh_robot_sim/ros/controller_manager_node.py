@@ -257,7 +257,8 @@ class ControllerManagerNode:
             try:
                 self._add_own_node(request.name, loaded[0])
             except ControllerRefused as refusal:
-                self._on_node(lambda: self.manager.controllers.pop(request.name, None))
+                self._on_node(lambda: request.name in self.manager.controllers
+                              and self.manager.unload(request.name))
                 response.ok = self._refused('load_controller', refusal)
         return response
 

@@ -83,29 +83,16 @@ class ControllerState:
         still = np.zeros(len(q))
         self._publisher.publish(self._state(Sample(np.arange(len(q)), q, still, q, still)))
 
-    def _controller_order(self, robot):
-        """Return (the controller's joints the robot has, their indices in the robot)."""
-        joints = [name for name in self._controller.parameters.value('joints')
-                  if name in robot.joint_index]
-        return joints, [robot.joint_index[name] for name in joints]
-
     def _state(self, sample):
         """Return controller_state of the controller's joints, in its order, as JTC has it."""
         simulator = self._node.simulator
-        q = simulator.q
-        joints, order = self._controller_order(simulator.robot)
-        reference, velocity, acceleration, measured = in_robot_order(sample, q)
+        joints, order = controller_order(self._controller.parameters, simulator.robot)
         state = JointTrajectoryControllerState(joint_names=joints, speed_scaling_factor=1.0)
         state.header.stamp = self._node.get_clock().now().to_msg()
-        since = duration_message(sample.time_from_start)
-        for point, positions, velocities in (
-                (state.reference, reference, velocity), (state.feedback, q, measured),
-                (state.error, reference - q, velocity - measured),
-                (state.output, q, measured)):
-            point.positions = positions[order].tolist()
-            point.velocities = velocities[order].tolist()
-            point.time_from_start = since
-        state.reference.accelerations = acceleration[order].tolist()
+        fill_points(sample, simulator.q, order, state.reference, state.feedback, state.error)
+        state.output.positions, state.output.velocities = (state.feedback.positions,
+                                                           state.feedback.velocities)
+        state.output.time_from_start = state.feedback.time_from_start
         return state
 
     def _query_state(self, request, response):
@@ -136,7 +123,7 @@ class ControllerState:
     def _reference(self, at):
         """Return (the controller's joints, their Reference at ``at``) (node's thread)."""
         simulator = self._node.simulator
-        joints, order = self._controller_order(simulator.robot)
+        joints, order = controller_order(self._controller.parameters, simulator.robot)
         reference = reference_at(simulator.motion, simulator.q, at)
         return joints, reference._replace(**{field: getattr(reference, field)[order] for field
                                              in ('positions', 'velocities', 'accelerations')})
@@ -147,11 +134,19 @@ class ControllerState:
         return response
 
 
-def in_robot_order(sample, q):
-    """
-    Return (reference, its velocity, its acceleration, measured velocity) per robot joint.
+def controller_order(parameters, robot):
+    """Return (the controller's ``joints`` the robot has, in its order; their robot indices)."""
+    joints = [name for name in parameters.value('joints') if name in robot.joint_index]
+    return joints, [robot.joint_index[name] for name in joints]
 
-    A Sample gives them for the joints its trajectory moves; the others hold at ``q``.
+
+def fill_points(sample, q, order, desired, actual, error):
+    """
+    Fill the JointTrajectoryPoints of a Sample taken at ``q``, for the robot joints ``order``.
+
+    ``desired``: the reference, with its accelerations; ``actual``: q and its velocity;
+    ``error``: desired less actual; each with the time since the trajectory's start. A
+    Sample gives them for the joints its trajectory moves; the others hold at ``q``.
     """
     reference = np.array(q, dtype=float)
     reference[sample.joints] = sample.desired
@@ -160,7 +155,13 @@ def in_robot_order(sample, q):
     if sample.desired_acceleration is not None:
         acceleration[sample.joints] = sample.desired_acceleration
     measured[sample.joints] = sample.actual_velocity
-    return reference, velocity, acceleration, measured
+    since = duration_message(sample.time_from_start)
+    for point, positions, velocities in ((desired, reference, velocity), (actual, q, measured),
+                                         (error, reference - q, velocity - measured)):
+        point.positions = positions[order].tolist()
+        point.velocities = velocities[order].tolist()
+        point.time_from_start = since
+    desired.accelerations = acceleration[order].tolist()
 
 
 def duration_message(seconds):
@@ -170,4 +171,4 @@ def duration_message(seconds):
     return Duration(sec=whole, nanosec=min(int((seconds - whole) * 1e9), 999_999_999))
 
 
-__all__ = ['ControllerState', 'duration_message', 'in_robot_order']
+__all__ = ['controller_order', 'ControllerState', 'duration_message', 'fill_points']

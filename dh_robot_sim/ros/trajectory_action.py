@@ -25,7 +25,7 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 
-from .controller_state import ControllerState, duration_message, in_robot_order
+from .controller_state import controller_order, ControllerState, fill_points
 from .conversions import stamp_seconds, trajectory_arrays
 from .helper import HelperThread, MemoryRelease
 from .lifecycle import shortened
@@ -243,28 +243,17 @@ class TrajectoryServer:
 
     def _feedback(self, sample, q, robot):
         """
-        Return the Feedback of a Sample taken at ``q``, or None if ~/set changed the joints.
+        Return the Feedback of a Sample taken at ``q``, or None if ~/set changed the robot.
 
         Every joint of the controller, in its order, as JTC sends it.
         """
-        joints = list(self.parameters.value('joints'))
-        try:
-            order = [robot.joint_index[name] for name in joints]
-            reference, velocity, acceleration, measured = in_robot_order(sample, q)
-        except (KeyError, IndexError, ValueError):
-            return None
+        joints, order = controller_order(self.parameters, robot)
         feedback = FollowJointTrajectory.Feedback(joint_names=joints)
         feedback.header.stamp = self._helper.node.get_clock().now().to_msg()
-        since = duration_message(sample.time_from_start)
-        for point, positions, velocities, accelerations in (
-                (feedback.desired, reference, velocity, acceleration),
-                (feedback.actual, q, measured, None),
-                (feedback.error, reference - q, velocity - measured, None)):
-            point.positions = positions[order].tolist()
-            point.velocities = velocities[order].tolist()
-            if accelerations is not None:
-                point.accelerations = accelerations[order].tolist()
-            point.time_from_start = since
+        try:
+            fill_points(sample, q, order, feedback.desired, feedback.actual, feedback.error)
+        except (IndexError, ValueError):
+            return None
         if hasattr(feedback, 'index'):  # Kilted's
             feedback.index = sample.index
         return feedback
