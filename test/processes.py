@@ -74,8 +74,9 @@ class Child:
     """
 
     def __init__(self, command, cwd=None, env=None, pipes=False):
-        self._out = tempfile.TemporaryFile(mode='w+')
-        self._err = tempfile.TemporaryFile(mode='w+')
+        # bytes: the child may be writing a character's bytes when they are read
+        self._out = tempfile.TemporaryFile(mode='w+b')
+        self._err = tempfile.TemporaryFile(mode='w+b')
         self.process = subprocess.Popen(
             command, cwd=cwd, env=env, stdin=subprocess.PIPE if pipes else subprocess.DEVNULL,
             stdout=subprocess.PIPE if pipes else self._out, stderr=self._err, text=True,
@@ -84,13 +85,11 @@ class Child:
 
     def stdout(self):
         """Return what the process wrote on stdout so far (without ``pipes``)."""
-        self._out.seek(0)
-        return self._out.read()
+        return _written(self._out)
 
     def stderr(self):
         """Return what the process wrote on stderr so far."""
-        self._err.seek(0)
-        return self._err.read()
+        return _written(self._err)
 
     def alive(self):
         """Return whether the process still runs."""
@@ -134,3 +133,9 @@ class Child:
         with open(f'/proc/{self.pid}/stat') as stat:
             fields = stat.read().rsplit(')', 1)[1].split()
         return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
+
+
+def _written(stream):
+    """Return a child's output file as text; a character it is still writing shows as U+FFFD."""
+    stream.seek(0)
+    return stream.read().decode('utf-8', errors='replace')
